@@ -1,0 +1,52 @@
+"""Walls: layers of fixed dummy particles outside the fluid box (Morris, Fox & Zhu 1997).
+
+Each wall particle B stores the unit normal n_B of its wall (into the fluid), its distance d_B
+behind the wall surface and the wall velocity v_w. For a fluid particle a at distance
+d_A = (x_a - x_B) . n_B - d_B from that wall:
+
+* **velocity** (viscous term, seed Eq. 13): Morris' extrapolated no-slip velocity
+  v_B = v_w - (d_B / d_A)(v_a - v_w), i.e. v_a - v_B = beta (v_a - v_w) with
+  beta = min(beta_max, 1 + d_B / d_A). A free-slip wall applies this to the normal component only,
+  so the tangential shear stress vanishes.
+* **pressure** (PPE and correction, seed Eqs. 14-16): the pairwise ghost pressure
+  p_B = p_a - ((x_a - x_B) . n_B) rho_a ((u*_a - v_w) . n_B) / dt, which imposes the Neumann
+  condition dp/dn = rho (u* - v_w) . n / dt that makes u^{n+1} . n = v_w . n at the wall (for a
+  fluid at rest this is the hydrostatic p_B = p_a + rho_a |g| (y_a - y_B)). The wall terms are
+  known once u* is, so they go to the right-hand side and the matrix couples fluid particles
+  only (it stays symmetric). See ppe/assemble.py for the null space this leaves.
+* **divergence**: with that ghost pressure the ghost velocity's normal part mirrors u*_a, so wall
+  particles add nothing to div u*; the wall enters through the Neumann pressure.
+
+Walls may move tangentially (Couette); wall particles themselves stay where they are.
+"""
+
+import warp as wp
+
+from .state import TAG_FREESLIP, SphParams
+
+
+@wp.func
+def wall_distance(r_ab: wp.vec2, n_b: wp.vec2, d_b: float) -> float:
+    """Distance d_A of fluid particle a from the wall of wall particle b (r_ab = x_a - x_b) [m]."""
+    return wp.dot(r_ab, n_b) - d_b
+
+
+@wp.func
+def wall_relative_velocity(
+    va: wp.vec2, r_ab: wp.vec2, tag_b: int, n_b: wp.vec2, d_b: float, vw_b: wp.vec2, prm: SphParams
+) -> wp.vec2:
+    """v_a - v_B for Morris' extrapolated ghost velocity of wall particle b [m/s]."""
+    d_a = wall_distance(r_ab, n_b, d_b)
+    beta = prm.beta_max
+    if d_a * (prm.beta_max - 1.0) > d_b:
+        beta = 1.0 + d_b / d_a
+    rel = va - vw_b
+    if tag_b == TAG_FREESLIP:
+        rel = wp.dot(rel, n_b) * n_b
+    return beta * rel
+
+
+@wp.func
+def wall_pressure_jump(r_ab: wp.vec2, n_b: wp.vec2, rho_a: float, u_star_a: wp.vec2, vw_b: wp.vec2, dt: float) -> float:
+    """p_B - p_a of the pairwise ghost pressure (Neumann dp/dn = rho (u* - v_w).n / dt) [Pa]."""
+    return -wp.dot(r_ab, n_b) * rho_a * wp.dot(u_star_a - vw_b, n_b) / dt

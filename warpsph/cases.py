@@ -1,0 +1,158 @@
+"""Initial particles for a case: lattice fills per phase and wall layers.
+
+Fluid sites sit on a square lattice at lower + (i + 1/2) * spacing; along each axis the spacing is
+L / round(L / dx), so the lattice fits the box exactly (and periodic seams have no gap). Each site
+belongs to the last listed phase whose shape contains it, else to the phase that fills
+"remaining". Wall particles fill ceil(3h / dx) layers outside every non-periodic side (corner
+squares included when two walls meet); a corner particle takes the bottom/top wall's type and
+velocity and the diagonal normal of its corner.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import Case, CaseError, Fill
+from .state import Tag
+
+
+def lattice(case: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+    lo = np.array(case.domain.lower, float)
+    hi = np.array(case.domain.upper, float)
+    counts = np.maximum(1, np.rint((hi - lo) / case.dx).astype(int))
+    spacing = (hi - lo) / counts
+    gx = lo[0] + (np.arange(counts[0]) + 0.5) * spacing[0]
+    gy = lo[1] + (np.arange(counts[1]) + 0.5) * spacing[1]
+    X, Y = np.meshgrid(gx, gy, indexing="xy")
+    return X.ravel(), Y.ravel(), (float(spacing[0]), float(spacing[1]))
+
+
+def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    if fill.circle is not None:
+        c = fill.circle
+        return (x - c.center[0]) ** 2 + (y - c.center[1]) ** 2 < c.radius**2
+    if fill.box is not None:
+        b = fill.box
+        return (x >= b.lower[0]) & (x < b.upper[0]) & (y >= b.lower[1]) & (y < b.upper[1])
+    if fill.sine is not None:
+        s = fill.sine
+        yi = s.y0 + s.amplitude * np.sin(2.0 * math.pi * x / s.wavelength)
+        return y < yi if s.side == "below" else y >= yi
+    return np.zeros_like(x, dtype=bool)
+
+
+def wall_layers(case: Case) -> int:
+    return int(math.ceil(3.0 * case.h / case.dx - 1e-9))
+
+
+def build_particles(case: Case) -> tuple[dict[str, np.ndarray], int]:
+    """Host arrays of every field (fluid first, then walls) and the fluid count."""
+    x, y, (sx, sy) = lattice(case)
+    phase = np.full(x.shape, -1, dtype=np.int32)
+    for k, ph in enumerate(case.phases):
+        if not ph.fill.remaining:
+            phase[fill_mask(ph.fill, x, y)] = k
+    rem = [k for k, ph in enumerate(case.phases) if ph.fill.remaining]
+    if rem:
+        phase[phase < 0] = rem[0]
+    if np.any(phase < 0):
+        raise CaseError('phase: part of the domain is empty; give one phase fill = "remaining" (free surfaces are not supported)')
+    for k, ph in enumerate(case.phases):
+        if not np.any(phase == k):
+            raise CaseError(f"phase[{k}].fill: covers no lattice site at dx = {case.dx:g}")
+    cell = sx * sy
+    rho0 = np.array([ph.rho0 for ph in case.phases])
+    fluid = {
+        "x": np.stack([x, y], axis=1),
+        "phase": phase,
+        "m": rho0[phase] * cell,
+        "rho": rho0[phase],
+        "tag": np.full(x.shape, int(Tag.FLUID), np.int32),
+        "n_wall": np.zeros((len(x), 2)),
+        "d_wall": np.zeros(len(x)),
+        "v_wall": np.zeros((len(x), 2)),
+    }
+    walls = _walls(case, (sx, sy))
+    nf = len(x)
+    out = {}
+    for key in fluid:
+        out[key] = np.concatenate([fluid[key], walls[key]]) if len(walls["x"]) else fluid[key]
+    n = len(out["x"])
+    out["v"] = np.zeros((n, 2))
+    out["p"] = np.zeros(n)
+    return out, nf
+
+
+def _walls(case: Case, spacing: tuple[float, float]) -> dict[str, np.ndarray]:
+    lo, hi = case.domain.lower, case.domain.upper
+    sx, sy = spacing
+    nl = wall_layers(case)
+    nx = int(round((hi[0] - lo[0]) / sx))
+    ny = int(round((hi[1] - lo[1]) / sy))
+    rows: dict[str, list] = {"x": [], "n_wall": [], "d_wall": [], "v_wall": [], "tag": []}
+
+    def tag_of(side):
+        w = case.wall(side)
+        return int(Tag.NOSLIP_WALL if w.type == "no-slip" else Tag.FREESLIP_WALL)
+
+    def add(px, py, normal, dist, side):
+        w = case.wall(side)
+        k = len(px)
+        rows["x"].append(np.stack([px, py], 1))
+        rows["n_wall"].append(np.tile(normal, (k, 1)))
+        rows["d_wall"].append(dist)
+        rows["v_wall"].append(np.tile(w.velocity, (k, 1)))
+        rows["tag"].append(np.full(k, tag_of(side), np.int32))
+
+    ix = np.arange(nx)
+    iy = np.arange(ny)
+    layers = np.arange(nl)
+    for side in ("bottom", "top"):
+        if case.wall(side) is None:
+            continue
+        L, I = np.meshgrid(layers, ix, indexing="ij")
+        d = (L.ravel() + 0.5) * sy
+        px = lo[0] + (I.ravel() + 0.5) * sx
+        py = lo[1] - d if side == "bottom" else hi[1] + d
+        add(px, py, np.array([0.0, 1.0 if side == "bottom" else -1.0]), d, side)
+    for side in ("left", "right"):
+        if case.wall(side) is None:
+            continue
+        L, J = np.meshgrid(layers, iy, indexing="ij")
+        d = (L.ravel() + 0.5) * sx
+        py = lo[1] + (J.ravel() + 0.5) * sy
+        px = lo[0] - d if side == "left" else hi[0] + d
+        add(px, py, np.array([1.0 if side == "left" else -1.0, 0.0]), d, side)
+    # corners where two walls meet
+    for vside in ("bottom", "top"):
+        for hside in ("left", "right"):
+            if case.wall(vside) is None or case.wall(hside) is None:
+                continue
+            cx = lo[0] if hside == "left" else hi[0]
+            cy = lo[1] if vside == "bottom" else hi[1]
+            ex = -1.0 if hside == "left" else 1.0
+            ey = -1.0 if vside == "bottom" else 1.0
+            A, B = np.meshgrid(layers, layers, indexing="ij")
+            px = cx + ex * (A.ravel() + 0.5) * sx
+            py = cy + ey * (B.ravel() + 0.5) * sy
+            off = np.stack([px - cx, py - cy], 1)
+            d = np.linalg.norm(off, axis=1)
+            normal = -off / d[:, None]
+            k = len(px)
+            w = case.wall(vside)
+            rows["x"].append(np.stack([px, py], 1))
+            rows["n_wall"].append(normal)
+            rows["d_wall"].append(d)
+            rows["v_wall"].append(np.tile(w.velocity, (k, 1)))
+            rows["tag"].append(np.full(k, tag_of(vside), np.int32))
+    if not rows["x"]:
+        return {"x": np.zeros((0, 2)), "n_wall": np.zeros((0, 2)), "d_wall": np.zeros(0), "v_wall": np.zeros((0, 2)),
+                "tag": np.zeros(0, np.int32), "phase": np.zeros(0, np.int32), "m": np.zeros(0), "rho": np.zeros(0)}
+    out = {k: np.concatenate(v) for k, v in rows.items()}
+    n = len(out["x"])
+    out["phase"] = np.full(n, -1, np.int32)
+    out["m"] = np.zeros(n)
+    out["rho"] = np.zeros(n)
+    return out

@@ -1,0 +1,577 @@
+"""Case files: TOML -> frozen dataclasses, every key typed and checked.
+
+A case file states only what its scene has; every default lives in the dataclasses below, with a
+one-line comment each. Unknown keys are errors that name their dotted path (``output.evry``).
+Command-line overrides (``--set solver.ppe_tol=1e-8``) go through the same typed loader.
+
+Units are SI throughout: lengths [m], times [s], densities [kg/m^3], dynamic viscosities [Pa s],
+kinematic viscosities [m^2/s], surface tension [N/m].
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "CaseError",
+    "Case",
+    "Domain",
+    "Wall",
+    "Phase",
+    "Fill",
+    "Solver",
+    "Output",
+    "SurfaceTension",
+    "Shifting",
+    "load_case",
+    "case_from_dict",
+    "case_to_dict",
+    "parse_override",
+    "WALL_SIDES",
+    "METRICS",
+]
+
+
+class CaseError(ValueError):
+    """A case file or override is invalid; the message is one line naming the key and the reason."""
+
+
+WALL_SIDES = ("bottom", "top", "left", "right")
+WALL_TYPES = ("no-slip", "free-slip")
+METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "disorder")
+PRESSURE_GAUGES = ("mean",)
+PPE_SOLVERS = ("rs", "sa")
+
+
+# ------------------------------------------------------------------------------------------------
+# dataclasses (defaults live here)
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Domain:
+    """Axis-aligned box of fluid; walls sit outside it."""
+
+    lower: tuple[float, float] = (0.0, 0.0)  # lower-left corner [m]
+    upper: tuple[float, float] = (1.0, 1.0)  # upper-right corner [m]
+    periodic: tuple[bool, bool] = (False, False)  # periodic in x, in y
+
+
+@dataclass(frozen=True)
+class Wall:
+    """One side of the box."""
+
+    type: str = "no-slip"  # "no-slip" (Morris 1997 extrapolated velocity) or "free-slip"
+    velocity: tuple[float, float] = (0.0, 0.0)  # tangential wall velocity [m/s]; normal part must be 0
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: tuple[float, float]  # [m]
+    radius: float  # [m]
+
+
+@dataclass(frozen=True)
+class Box:
+    lower: tuple[float, float]  # [m]
+    upper: tuple[float, float]  # [m]
+
+
+@dataclass(frozen=True)
+class SineLayer:
+    """Fluid below (or above) y = y0 + amplitude * sin(2 pi x / wavelength)."""
+
+    y0: float  # mean interface height [m]
+    amplitude: float = 0.0  # [m]
+    wavelength: float = 1.0  # [m]
+    side: str = "below"  # "below" or "above" the interface
+
+
+@dataclass(frozen=True)
+class Fill:
+    """Where a phase sits at t = 0. Exactly one of the shapes, or ``remaining``."""
+
+    remaining: bool = False  # every lattice site no other phase claims
+    circle: Circle | None = None
+    box: Box | None = None
+    sine: SineLayer | None = None
+
+
+@dataclass(frozen=True)
+class Phase:
+    name: str = "fluid"  # unique label
+    rho0: float = 1.0  # rest density [kg/m^3]
+    mu: float | None = None  # dynamic viscosity [Pa s]; None: rho0 * Case.nu
+    fill: Fill = Fill(remaining=True)  # initial region
+
+
+@dataclass(frozen=True)
+class SurfaceTension:
+    """Morris (2000) CSF, seed Eqs. 18-31. Leave the table out and no CSF kernel runs."""
+
+    sigma: float = 0.0  # surface tension coefficient [N/m]
+    eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
+
+
+@dataclass(frozen=True)
+class Shifting:
+    """Xu, Stansby & Laurence (2009) particle shifting."""
+
+    enabled: bool = True  # turn off to see the projection method cluster particles
+    coefficient: float = 0.04  # C in dr = C * alpha * R (Xu 2009 Eq. 35; PySPH default 0.04)
+    interface_factor: float = 0.0  # fraction of the shift kept normal to an interface (0: tangential only)
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Time stepping and the pressure Poisson equation."""
+
+    h_factor: float = 1.0  # smoothing length h = h_factor * dx (support 3h)
+    eta2_factor: float = 0.01  # eta^2 = eta2_factor * h^2 in Eqs. 13 and 15
+    cfl: float = 0.25  # dt <= cfl * h / u_max
+    visc: float = 0.125  # dt <= visc * h^2 / nu_max
+    force: float = 0.25  # dt <= force * sqrt(h / |g|)
+    capillary: float = 0.25  # dt <= capillary * sqrt(rho_mean h^3 / (2 pi sigma))
+    dt_max: float = math.inf  # upper bound on dt [s]
+    dt_min: float = 1e-12  # a step below this is a collapse and stops the run [s]
+    beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
+    ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
+    ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
+    ppe_amg: str = "rs"  # "rs" (Ruge-Stuben) or "sa" (smoothed aggregation) hierarchy
+    ppe_rebuild_factor: float = 1.5  # rebuild the AMG hierarchy when iterations exceed this x the fresh count
+    ppe_rebuild_every: int = 100  # ... and at least this often [steps]
+    pressure_gauge: str = "mean"  # closed/periodic boxes: the volume-weighted mean fluid pressure is 0
+    seed: int = 0  # reserved for random perturbations; written to resolved.toml
+
+
+@dataclass(frozen=True)
+class Output:
+    every: float | None = None  # output interval [s]; None: t_end / 10
+    vtk: bool = True  # write .vtp frames and a .pvd collection
+    png: bool = False  # render a PNG per frame (pyvista, off-screen)
+    checkpoint_every: float | None = None  # checkpoint interval [s]; None: every output
+    progress_every: float = 5.0  # wall-clock seconds between progress lines when not on a terminal
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str = "case"  # label written into outputs
+    dx: float = 0.02  # initial particle spacing [m]
+    t_end: float = 1.0  # end time [s]
+    gravity: tuple[float, float] = (0.0, 0.0)  # body acceleration [m/s^2]
+    nu: float | None = None  # kinematic viscosity of every phase [m^2/s] (instead of Phase.mu)
+    domain: Domain = Domain()
+    walls: dict[str, Wall] = field(default_factory=dict)  # side -> wall; unlisted non-periodic sides: no-slip at rest
+    phases: tuple[Phase, ...] = (Phase(),)  # the [[phase]] tables
+    surface_tension: SurfaceTension | None = None  # None: no CSF kernels
+    shifting: Shifting = Shifting()
+    solver: Solver = Solver()
+    output: Output = Output()
+    metrics: tuple[str, ...] = ("kinetic_energy", "v_max")  # columns of metrics.csv after t
+    source: str = ""  # the file the case came from (not a case key)
+
+    # ---- derived values -------------------------------------------------------------------------
+    @property
+    def h(self) -> float:
+        return self.solver.h_factor * self.dx
+
+    def phase_mu(self, phase: Phase) -> float:
+        return phase.mu if phase.mu is not None else phase.rho0 * (self.nu or 0.0)
+
+    def wall(self, side: str) -> Wall | None:
+        """The wall on ``side``, or None where the domain is periodic."""
+        axis = 0 if side in ("left", "right") else 1
+        if self.domain.periodic[axis]:
+            return None
+        return self.walls.get(side, Wall())
+
+    @property
+    def output_every(self) -> float:
+        return self.output.every if self.output.every is not None else self.t_end / 10.0
+
+
+# ------------------------------------------------------------------------------------------------
+# generic typed conversion
+# ------------------------------------------------------------------------------------------------
+_KEY_ALIASES = {"phase": "phases"}  # TOML's [[phase]] fills Case.phases
+
+
+def _fail(path: str, reason: str) -> typing.NoReturn:
+    raise CaseError(f"{path}: {reason}")
+
+
+def _convert(tp: Any, value: Any, path: str) -> Any:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        non_none = [a for a in args if a is not type(None)]
+        if value is None:
+            return None
+        return _convert(non_none[0], value, path)
+    if tp is bool:
+        if not isinstance(value, bool):
+            _fail(path, f"expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            _fail(path, f"expected an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            _fail(path, f"expected a number, got {value!r}")
+        v = float(value)
+        if math.isnan(v):
+            _fail(path, "expected a number, got nan")
+        return v
+    if tp is str:
+        if not isinstance(value, str):
+            _fail(path, f"expected a string, got {value!r}")
+        return value
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            _fail(path, f"expected a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(args[0], v, f"{path}[{k}]") for k, v in enumerate(value))
+        if len(value) != len(args):
+            _fail(path, f"expected a list of {len(args)} values, got {len(value)}")
+        return tuple(_convert(a, v, f"{path}[{k}]") for k, (a, v) in enumerate(zip(args, value)))
+    if origin is dict:
+        if not isinstance(value, dict):
+            _fail(path, f"expected a table, got {value!r}")
+        return {str(k): _convert(args[1], v, f"{path}.{k}") for k, v in value.items()}
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value, path)
+    raise TypeError(f"unsupported annotation {tp} at {path}")  # programming error, not user input
+
+
+def _build(cls: type, data: Any, path: str) -> Any:
+    if isinstance(data, cls):
+        return data
+    if not isinstance(data, dict):
+        _fail(path or "case", f"expected a table, got {data!r}")
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in fields(cls)}
+    kwargs = {}
+    for key, value in data.items():
+        name = _KEY_ALIASES.get(key, key) if cls is Case else key
+        dotted = f"{path}.{key}" if path else key
+        if name not in names or name == "source":
+            _fail(dotted, "unknown key")
+        kwargs[name] = _convert(hints[name], value, dotted)
+    missing = [f.name for f in fields(cls) if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING and f.name not in kwargs]
+    if missing:
+        _fail(f"{path}.{missing[0]}" if path else missing[0], "required key is missing")
+    return cls(**kwargs)
+
+
+# ------------------------------------------------------------------------------------------------
+# validation: ranges and cross-key rules
+# ------------------------------------------------------------------------------------------------
+def _positive(path: str, v: float | None) -> None:
+    if v is not None and not (v > 0 and math.isfinite(v)):
+        _fail(path, f"must be a positive finite number, got {v!r}")
+
+
+def _non_negative(path: str, v: float | None) -> None:
+    if v is not None and not (v >= 0 and math.isfinite(v)):
+        _fail(path, f"must be a non-negative finite number, got {v!r}")
+
+
+def _finite_vec(path: str, v: tuple[float, ...]) -> None:
+    if not all(math.isfinite(c) for c in v):
+        _fail(path, f"must be finite, got {list(v)}")
+
+
+def validate(case: Case) -> Case:
+    """Range- and consistency-check a case; raise CaseError naming the first bad key."""
+    d = case.domain
+    _finite_vec("domain.lower", d.lower)
+    _finite_vec("domain.upper", d.upper)
+    size = (d.upper[0] - d.lower[0], d.upper[1] - d.lower[1])
+    if size[0] <= 0 or size[1] <= 0:
+        _fail("domain.upper", "must be above and to the right of domain.lower")
+    _positive("dx", case.dx)
+    if case.dx >= min(size):
+        _fail("dx", f"must be smaller than the domain ({min(size):g} m), got {case.dx:g}")
+    _positive("t_end", case.t_end)
+    _finite_vec("gravity", case.gravity)
+    _non_negative("nu", case.nu)
+    s = case.solver
+    for key in ("h_factor", "eta2_factor", "cfl", "visc", "force", "capillary", "dt_max", "dt_min", "ppe_tol"):
+        val = getattr(s, key)
+        if key == "dt_max" and val == math.inf:
+            continue
+        _positive(f"solver.{key}", val)
+    if s.h_factor < 0.5 or s.h_factor > 2.0:
+        _fail("solver.h_factor", f"must lie in [0.5, 2] (h relative to dx), got {s.h_factor:g}")
+    if s.beta_max < 1.0:
+        _fail("solver.beta_max", f"must be >= 1, got {s.beta_max:g}")
+    if s.ppe_tol >= 1.0:
+        _fail("solver.ppe_tol", f"must be below 1, got {s.ppe_tol:g}")
+    if s.ppe_maxiter < 1:
+        _fail("solver.ppe_maxiter", f"must be >= 1, got {s.ppe_maxiter}")
+    if s.ppe_amg not in PPE_SOLVERS:
+        _fail("solver.ppe_amg", f"must be one of {', '.join(PPE_SOLVERS)}, got {s.ppe_amg!r}")
+    if s.ppe_rebuild_factor < 1.0:
+        _fail("solver.ppe_rebuild_factor", f"must be >= 1, got {s.ppe_rebuild_factor:g}")
+    if s.ppe_rebuild_every < 1:
+        _fail("solver.ppe_rebuild_every", f"must be >= 1, got {s.ppe_rebuild_every}")
+    if s.pressure_gauge not in PRESSURE_GAUGES:
+        _fail("solver.pressure_gauge", f"must be one of {', '.join(PRESSURE_GAUGES)}, got {s.pressure_gauge!r}")
+    radius = 3.0 * case.h
+    for axis, name in ((0, "x"), (1, "y")):
+        if d.periodic[axis] and size[axis] <= 2.0 * radius:
+            _fail("domain.periodic", f"periodic length in {name} ({size[axis]:g} m) must exceed twice the kernel support 3h ({2 * radius:g} m)")
+    # walls
+    for side, wall in case.walls.items():
+        if side not in WALL_SIDES:
+            _fail(f"walls.{side}", f"unknown side; use one of {', '.join(WALL_SIDES)}")
+        axis = 0 if side in ("left", "right") else 1
+        if d.periodic[axis]:
+            _fail(f"walls.{side}", "the domain is periodic in this direction, so it has no wall")
+        if wall.type not in WALL_TYPES:
+            _fail(f"walls.{side}.type", f"must be one of {', '.join(WALL_TYPES)}, got {wall.type!r}")
+        _finite_vec(f"walls.{side}.velocity", wall.velocity)
+        if wall.velocity[axis] != 0.0:
+            _fail(f"walls.{side}.velocity", "walls move only tangentially; the normal component must be 0")
+    # phases
+    if not case.phases:
+        _fail("phase", "at least one [[phase]] is needed")
+    names = set()
+    remaining = 0
+    for k, ph in enumerate(case.phases):
+        p = f"phase[{k}]"
+        if ph.name in names:
+            _fail(f"{p}.name", f"phase names must be unique; {ph.name!r} repeats")
+        names.add(ph.name)
+        _positive(f"{p}.rho0", ph.rho0)
+        _non_negative(f"{p}.mu", ph.mu)
+        if ph.mu is not None and case.nu is not None:
+            _fail(f"{p}.mu", "give either the top-level nu or a per-phase mu, not both")
+        if ph.mu is None and case.nu is None:
+            _fail(f"{p}.mu", "required: give the phase a mu, or the case a top-level nu")
+        _check_fill(f"{p}.fill", ph.fill, case)
+        remaining += int(ph.fill.remaining)
+    if remaining > 1:
+        _fail("phase", 'only one phase may fill "remaining"')
+    if case.surface_tension is not None:
+        _non_negative("surface_tension.sigma", case.surface_tension.sigma)
+        _positive("surface_tension.eps_normal", case.surface_tension.eps_normal)
+        if len(case.phases) < 2 and case.surface_tension.sigma > 0:
+            _fail("surface_tension", "needs at least two phases (an interface)")
+    _non_negative("shifting.coefficient", case.shifting.coefficient)
+    if not 0.0 <= case.shifting.interface_factor <= 1.0:
+        _fail("shifting.interface_factor", f"must lie in [0, 1], got {case.shifting.interface_factor:g}")
+    o = case.output
+    _positive("output.every", o.every)
+    _positive("output.checkpoint_every", o.checkpoint_every)
+    _positive("output.progress_every", o.progress_every)
+    for k, m in enumerate(case.metrics):
+        if m not in METRICS:
+            _fail(f"metrics[{k}]", f"unknown metric {m!r}; use one of {', '.join(METRICS)}")
+    if "couette_linf" in case.metrics:
+        bottom, top = case.wall("bottom"), case.wall("top")
+        if not d.periodic[0] or bottom is None or top is None:
+            _fail("metrics", "couette_linf needs a domain periodic in x with bottom and top walls")
+    if ("bubble" in case.metrics or "y_tip" in case.metrics) and len(case.phases) < 2:
+        _fail("metrics", "bubble and y_tip metrics need two phases; the last phase is the bubble / light fluid")
+    return case
+
+
+def _check_fill(path: str, fill: Fill, case: Case) -> None:
+    shapes = [n for n in ("circle", "box", "sine") if getattr(fill, n) is not None]
+    if fill.remaining:
+        shapes.append("remaining")
+    if len(shapes) != 1:
+        _fail(path, f'give exactly one of "remaining", circle, box or sine (got {len(shapes)})')
+    lo, hi = case.domain.lower, case.domain.upper
+    if fill.circle is not None:
+        c = fill.circle
+        _finite_vec(f"{path}.circle.center", c.center)
+        _positive(f"{path}.circle.radius", c.radius)
+        if not (lo[0] <= c.center[0] <= hi[0] and lo[1] <= c.center[1] <= hi[1]):
+            _fail(f"{path}.circle.center", "must lie inside the domain")
+    if fill.box is not None:
+        b = fill.box
+        if not (b.upper[0] > b.lower[0] and b.upper[1] > b.lower[1]):
+            _fail(f"{path}.box.upper", "must be above and to the right of box.lower")
+        if b.upper[0] < lo[0] or b.lower[0] > hi[0] or b.upper[1] < lo[1] or b.lower[1] > hi[1]:
+            _fail(f"{path}.box", "lies outside the domain")
+    if fill.sine is not None:
+        sn = fill.sine
+        _positive(f"{path}.sine.wavelength", sn.wavelength)
+        if sn.side not in ("below", "above"):
+            _fail(f"{path}.sine.side", f'must be "below" or "above", got {sn.side!r}')
+        if not (lo[1] < sn.y0 < hi[1]):
+            _fail(f"{path}.sine.y0", "must lie inside the domain")
+
+
+def _fill_from_raw(raw: Any, path: str) -> Any:
+    """Accept the string "remaining" as a shorthand for { remaining = true }."""
+    if raw == "remaining":
+        return {"remaining": True}
+    if isinstance(raw, str):
+        _fail(path, f'unknown fill {raw!r}; use "remaining" or a table (circle, box, sine)')
+    return raw
+
+
+# ------------------------------------------------------------------------------------------------
+# public entry points
+# ------------------------------------------------------------------------------------------------
+def case_from_dict(data: dict, source: str = "") -> Case:
+    """Build and validate a Case from a plain dict (the parsed TOML)."""
+    data = dict(data)
+    if "phase" in data and "phases" in data:
+        _fail("phase", "give the phases as [[phase]] tables only")
+    raw_phases = data.pop("phase", data.pop("phases", None))
+    if raw_phases is not None:
+        if not isinstance(raw_phases, list):
+            _fail("phase", "expected [[phase]] tables")
+        fixed = []
+        for k, ph in enumerate(raw_phases):
+            if not isinstance(ph, dict):
+                _fail(f"phase[{k}]", "expected a table")
+            ph = dict(ph)
+            if "fill" in ph:
+                ph["fill"] = _fill_from_raw(ph["fill"], f"phase[{k}].fill")
+            fixed.append(_build_phase(ph, f"phase[{k}]"))
+        data["phases"] = tuple(fixed)
+    case = _build(Case, data, "")
+    case = dataclasses.replace(case, source=source)
+    return validate(case)
+
+
+def _build_phase(ph: dict, path: str) -> Phase:
+    return _build(Phase, ph, path)
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Parse ``key.sub=value`` (value in TOML syntax, bare words taken as strings)."""
+    if "=" not in text:
+        raise CaseError(f"--set {text}: expected key=value")
+    key, _, value = text.partition("=")
+    key = key.strip()
+    if not key:
+        raise CaseError(f"--set {text}: empty key")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()
+    if isinstance(parsed, str) and "/" in parsed:  # fractions such as dx=1/80
+        num, _, den = parsed.partition("/")
+        try:
+            parsed = float(num) / float(den)
+        except (ValueError, ZeroDivisionError):
+            pass
+    return key.split("."), parsed
+
+
+def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) -> dict:
+    """Return a copy of ``data`` with dotted-key overrides applied (strings ``k=v`` or a mapping)."""
+    data = _deepcopy(data)
+    if not overrides:
+        return data
+    items: list[tuple[list[str], Any]]
+    if isinstance(overrides, dict):
+        items = [(k.split("."), v) for k, v in overrides.items()]
+    else:
+        items = [parse_override(o) for o in overrides]
+    for parts, value in items:
+        node = data
+        for k, part in enumerate(parts[:-1]):
+            if part in ("phase", "phases") and k + 1 < len(parts) and parts[k + 1].isdigit():
+                raise CaseError(f"{'.'.join(parts)}: override phases with phase.NAME.key")
+            if part == "phase":
+                # phase.<name>.<key>
+                name = parts[k + 1] if k + 1 < len(parts) else ""
+                for ph in node.get("phase", []):
+                    if ph.get("name", "fluid") == name:
+                        node = ph
+                        break
+                else:
+                    raise CaseError(f"{'.'.join(parts)}: no phase named {name!r}")
+                rest = parts[k + 2 :]
+                for sub in rest[:-1]:
+                    node = node.setdefault(sub, {})
+                node[rest[-1]] = value
+                break
+            nxt = node.setdefault(part, {})
+            if not isinstance(nxt, dict):
+                raise CaseError(f"{'.'.join(parts)}: {part} is not a table")
+            node = nxt
+        else:
+            node[parts[-1]] = value
+    return data
+
+
+def _deepcopy(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _deepcopy(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_deepcopy(v) for v in obj]
+    return obj
+
+
+def read_case_dict(path: str | Path) -> dict:
+    """Parse a TOML case file into a dict; any read or syntax problem is a one-line CaseError."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise CaseError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise CaseError(f"{p}: is a directory, expected a TOML case file") from None
+    except OSError as e:
+        raise CaseError(f"{p}: cannot read ({e.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CaseError(f"{p}: not a text file (invalid UTF-8)") from None
+    if not text.strip():
+        raise CaseError(f"{p}: the file is empty")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise CaseError(f"{p}: TOML syntax error: {str(e).splitlines()[0]}") from None
+
+
+def load_case(path: str | Path, overrides: dict[str, Any] | list[str] | None = None) -> Case:
+    """Read, override, type and validate a case file; errors name the file and dotted key."""
+    data = read_case_dict(path)
+    data = apply_overrides(data, overrides)
+    try:
+        return case_from_dict(data, source=str(path))
+    except CaseError as e:
+        raise CaseError(f"{path}: {e}") from None
+
+
+def case_to_dict(case: Case) -> dict:
+    """Every value of the case (defaults included) as a TOML-ready dict; inverse of case_from_dict."""
+
+    def conv(v: Any) -> Any:
+        if dataclasses.is_dataclass(v):
+            out = {}
+            for f in fields(v):
+                if f.name == "source":
+                    continue
+                val = getattr(v, f.name)
+                if val is None:
+                    continue  # TOML has no null: an absent key means the default None
+                if isinstance(v, Fill) and val is False:
+                    continue
+                out[f.name] = conv(val)
+            return out
+        if isinstance(v, tuple):
+            return [conv(x) for x in v]
+        if isinstance(v, dict):
+            return {k: conv(x) for k, x in v.items()}
+        return v
+
+    d = conv(case)
+    d["phase"] = d.pop("phases")
+    return d

@@ -1,0 +1,123 @@
+"""One time step of the SPH projection method (seed Section 2.4), top to bottom.
+
+    1  r*   = r^n + dt u^n                               (Eq. 11)
+    2  neighbours at r* (hash grid -> CSR list)
+    3  Theta, rho = m Theta                               (Eq. 26)
+    4  a_s  = CSF surface-tension acceleration            (Eqs. 25-31, only when sigma > 0)
+    5  u*   = u^n + dt (g + (mu/rho) lap u + a_s)         (Eqs. 12-13)
+    6  A p  = b  assembled on the device                  (Eqs. 14-15)
+    7  p    = AMG-CG solve on the host
+    8  u^{n+1} = u* - dt grad p / rho                     (Eq. 16)
+    9  r^{n+1} = r^n + dt (u^{n+1} + u^n) / 2             (Eq. 17)
+    10 particle shifting (Xu et al. 2009), when enabled
+
+This is the only place that sets the order of the algorithm; the kernels hold the physics.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import warp as wp
+
+from .density import compute_density
+from .ppe.solve import csr_from_system
+from .projection import advance_position, correct_velocity, predict_position, wrap_positions
+from .viscosity import predict_velocity
+
+
+@dataclass
+class StepReport:
+    dt: float
+    dt_limit: str  # which limit set dt
+    ppe_iterations: int
+    ppe_residual: float
+    ppe_converged: bool
+    ppe_rebuilt: bool
+    timings: dict[str, float] = field(default_factory=dict)  # phase -> seconds (when sim.profile)
+
+
+def step(sim, dt: float, dt_limit: str = "") -> StepReport:
+    s = sim.state
+    prm = sim.params
+    nf = s.fluid_count
+    dev = sim.device
+    tm = sim.timer
+    sim.dt_array.fill_(dt)
+    with tm("predict_position"):  # 1
+        wp.launch(predict_position, dim=nf, inputs=[s.x, s.v, sim.dt_array], outputs=[sim.x_old], device=dev)
+        if prm.periodic_x or prm.periodic_y:
+            wp.launch(wrap_positions, dim=nf, inputs=[prm], outputs=[s.x], device=dev)
+    with tm("neighbors"):  # 2
+        sim.neighbors.build(s.x, prm)
+    nl = sim.neighbors
+    with tm("density"):  # 3
+        wp.launch(compute_density, dim=nf, inputs=[s.x, s.m, nl.start, nl.nbr, prm], outputs=[sim.theta, s.rho], device=dev)
+    if sim.surface_tension is not None:  # 4
+        with tm("csf"):
+            sim.surface_tension.compute(sim)
+    with tm("predict_velocity"):  # 5
+        wp.launch(
+            predict_velocity,
+            dim=nf,
+            inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
+                    nl.start, nl.nbr, prm, sim.dt_array],
+            outputs=[sim.v_star],
+            device=dev,
+        )
+    with tm("ppe_assemble"):  # 6
+        system = sim.assembler.assemble(s, sim.theta, sim.v_star, nl, prm, sim.dt_array)
+        A, b = csr_from_system(system)
+    with tm("ppe_solve"):  # 7
+        p0 = sim.p_host
+        vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
+        p, rep = sim.pressure_solver.solve(A, b, p0, vol)
+        sim.p_host = p
+        s.p.assign(np.concatenate([p.astype(np.float32), np.zeros(s.wall_count, np.float32)]))
+    with tm("correct"):  # 8
+        wp.launch(
+            correct_velocity,
+            dim=nf,
+            inputs=[s.x, sim.v_star, s.p, sim.theta, s.rho, s.tag, s.n_wall, s.v_wall, nl.start, nl.nbr, prm, sim.dt_array],
+            outputs=[sim.v_new],
+            device=dev,
+        )
+    with tm("advance"):  # 9
+        wp.launch(advance_position, dim=nf, inputs=[sim.x_old, s.v, sim.v_new, prm, sim.dt_array], outputs=[s.x, s.v], device=dev)
+    if sim.shifting is not None:  # 10
+        with tm("shift"):
+            sim.shifting.apply(sim, dt)
+    return StepReport(dt, dt_limit, rep.iterations, rep.residual, rep.converged, rep.rebuilt, tm.last())
+
+
+class PhaseTimer:
+    """Per-phase wall time with device synchronisation; a no-op unless enabled."""
+
+    def __init__(self, enabled: bool = False):
+        self.enabled = enabled
+        self._last: dict[str, float] = {}
+
+    def __call__(self, name: str):
+        return _Timed(self, name)
+
+    def last(self) -> dict[str, float]:
+        out, self._last = self._last, {}
+        return out
+
+
+class _Timed:
+    def __init__(self, timer: PhaseTimer, name: str):
+        self.timer, self.name = timer, name
+
+    def __enter__(self):
+        if self.timer.enabled:
+            wp.synchronize()
+            self.t0 = time.perf_counter()
+
+    def __exit__(self, *exc):
+        if self.timer.enabled:
+            wp.synchronize()
+            self.timer._last[self.name] = self.timer._last.get(self.name, 0.0) + time.perf_counter() - self.t0
+        return False

@@ -1,0 +1,144 @@
+"""The pressure Poisson equation, seed Eqs. 14-15, assembled on the device straight into CSR.
+
+Cummins & Rudman's Laplacian (Eq. 15), with the particle volume V_b = m_b / rho_b = 1 / Theta_b:
+
+    div(grad p / rho)_a = sum_b V_b * 4 / (rho_a + rho_b) * (p_a - p_b) F_ab,
+    F_ab = r_ab . grad_a W_ab / (|r_ab|^2 + eta^2)  (<= 0).
+
+Row a is multiplied by -V_a, so the matrix is the symmetric, positive semi-definite graph
+Laplacian A = D - W with w_ab = -V_a V_b 4 / (rho_a + rho_b) F_ab and D_aa = sum_b w_ab, and
+A p = b_a = -V_a (div u*_a / dt - L^wall_a). div u* is the difference form
+sum_b V_b (u*_b - u*_a) . grad_a W_ab over fluid neighbours; L^wall_a holds the wall pairs, whose
+ghost pressure is known (boundaries.py), so wall particles are not unknowns.
+
+Null space: with walls and periodic sides only (no free surface) A has the constant vector as its
+null space. ``solve.py`` projects b onto the range (subtracts its mean) and fixes the gauge by
+setting the volume-weighted mean fluid pressure to zero.
+
+Assembly: ``count_ppe_rows`` (1 + fluid neighbours) -> ``wp.utils.array_scan`` -> ``fill_ppe_rows``
+(diagonal first, then the fluid neighbours in neighbour-list order) writes indptr, indices, data and
+b in float64. On the CPU the arrays are handed to scipy.sparse without a copy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import warp as wp
+
+from ..boundaries import wall_pressure_jump
+from ..kernels import grad_w_quintic
+from ..neighbors import pair_vector
+from ..state import TAG_FLUID, SphParams
+
+
+@wp.kernel
+def count_ppe_rows(
+    tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32), nbr: wp.array(dtype=wp.int32), counts: wp.array(dtype=wp.int32)
+):
+    i = wp.tid()
+    c = int(1)
+    for k in range(start[i], start[i + 1]):
+        if tag[nbr[k]] == TAG_FLUID:
+            c += 1
+    counts[i] = c
+
+
+@wp.kernel
+def fill_ppe_rows(
+    x: wp.array(dtype=wp.vec2),
+    v_star: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    rho: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    n_wall: wp.array(dtype=wp.vec2),
+    v_wall: wp.array(dtype=wp.vec2),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    indptr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    dt: wp.array(dtype=float),
+    indices: wp.array(dtype=wp.int32),
+    data: wp.array(dtype=wp.float64),
+    b: wp.array(dtype=wp.float64),
+    div: wp.array(dtype=float),
+):
+    i = wp.tid()
+    xi = x[i]
+    ui = v_star[i]
+    rho_i = rho[i]
+    vol_i = wp.float64(1.0 / theta[i])
+    h = dt[0]
+    row = indptr[i]
+    indices[row] = i
+    k_out = row + 1
+    diag = wp.float64(0.0)
+    div_i = float(0.0)
+    lap_wall = float(0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        r = pair_vector(xi, x[j], prm)
+        rr = wp.length(r)
+        gw = wp.vec2(0.0, 0.0)
+        if rr > 0.0:
+            gw = grad_w_quintic(r, rr, prm.h)
+        f = wp.dot(r, gw) / (rr * rr + prm.eta2)
+        if tag[j] == TAG_FLUID:
+            vol_j = 1.0 / theta[j]
+            div_i += vol_j * wp.dot(v_star[j] - ui, gw)
+            w = -(vol_i * wp.float64(vol_j)) * wp.float64(4.0 / (rho_i + rho[j])) * wp.float64(f)
+            indices[k_out] = j
+            data[k_out] = -w
+            diag += w
+            k_out += 1
+        else:
+            jump = wall_pressure_jump(r, n_wall[j], rho_i, ui, v_wall[j], h)  # p_B - p_a
+            lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
+    data[row] = diag
+    div[i] = div_i
+    b[i] = -vol_i * wp.float64(div_i / h - lap_wall)
+
+
+@dataclass
+class PPESystem:
+    """Device CSR arrays of A and b (float64); valid until the next assembly."""
+
+    indptr: wp.array
+    indices: wp.array
+    data: wp.array
+    b: wp.array
+    n: int
+    nnz: int
+
+
+class PPEAssembler:
+    """Owns the CSR buffers (grown as needed, reused between steps)."""
+
+    def __init__(self, fluid_count: int, device):
+        self.n = fluid_count
+        self.device = device
+        self.counts = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
+        self.indptr = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
+        self.indices = wp.zeros(1, dtype=wp.int32, device=device)
+        self.data = wp.zeros(1, dtype=wp.float64, device=device)
+        self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
+        self.div = wp.zeros(fluid_count, dtype=float, device=device)
+
+    def assemble(self, sim_state, theta, v_star, nl, prm, dt) -> PPESystem:
+        s = sim_state
+        n = self.n
+        wp.launch(count_ppe_rows, dim=n, inputs=[s.tag, nl.start, nl.nbr, self.counts], device=self.device)
+        wp.utils.array_scan(self.counts, self.indptr, inclusive=False)
+        nnz = int(self.indptr[n : n + 1].numpy()[0])
+        if nnz > len(self.indices):
+            cap = int(nnz * 1.25) + 16
+            self.indices = wp.zeros(cap, dtype=wp.int32, device=self.device)
+            self.data = wp.zeros(cap, dtype=wp.float64, device=self.device)
+        wp.launch(
+            fill_ppe_rows,
+            dim=n,
+            inputs=[s.x, v_star, theta, s.rho, s.tag, s.n_wall, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt],
+            outputs=[self.indices, self.data, self.b, self.div],
+            device=self.device,
+        )
+        return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz)

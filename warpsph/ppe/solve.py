@@ -1,0 +1,110 @@
+"""PressureSolver: CG preconditioned by an algebraic multigrid V-cycle (pyamg), on the host.
+
+The hierarchy (Ruge-Stuben by default, smoothed aggregation on request) is built once and reused:
+particles keep their index, so the prolongators of an earlier step still interpolate well. Every
+step the Galerkin coarse operators R A P are recomputed for the new matrix (a few % of a fresh
+setup); the whole hierarchy is rebuilt when the CG iterations exceed ``rebuild_factor`` times the
+count right after the last rebuild, or every ``rebuild_every`` steps. The solve warm-starts from
+the previous pressure. A solve that does not reach its tolerance within ``maxiter`` is reported
+in the SolveReport (``converged = False``); the integrator stops the run on it.
+
+Null space: A is singular with the constants as null space (closed or periodic boxes). b is
+projected onto the range (its mean removed) before the solve, and the solution is shifted so that
+its volume-weighted mean is zero (gauge ``mean``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pyamg
+import scipy.sparse as sp
+from pyamg.multilevel import coarse_grid_solver
+from pyamg.relaxation.smoothing import rebuild_smoother
+
+from .assemble import PPESystem
+
+
+@dataclass
+class SolveReport:
+    iterations: int
+    residual: float  # ||b - A p|| / ||b|| after the solve
+    converged: bool
+    rebuilt: bool  # the AMG hierarchy was rebuilt this step
+    setup_s: float  # hierarchy setup / coarse-operator refresh [s]
+    solve_s: float  # CG [s]
+
+
+class PressureSolver:
+    def __init__(self, tol: float = 1e-8, maxiter: int = 200, amg: str = "rs", rebuild_factor: float = 1.5, rebuild_every: int = 100):
+        self.tol = tol
+        self.maxiter = maxiter
+        self.amg = amg
+        self.rebuild_factor = rebuild_factor
+        self.rebuild_every = rebuild_every
+        self.ml = None
+        self.fresh_iterations = None
+        self.steps_since_build = 0
+        self.last_iterations = 0
+
+    # -- hierarchy -------------------------------------------------------------------------------
+    def _build(self, A: sp.csr_matrix) -> None:
+        if self.amg == "rs":
+            self.ml = pyamg.ruge_stuben_solver(A, max_coarse=50)
+        else:
+            self.ml = pyamg.smoothed_aggregation_solver(A, max_coarse=50)
+        self.steps_since_build = 0
+        self.fresh_iterations = None
+
+    def _refresh(self, A: sp.csr_matrix) -> None:
+        """Recompute the Galerkin coarse operators R A P for a new fine matrix."""
+        levels = self.ml.levels
+        levels[0].A = A
+        for k in range(len(levels) - 1):
+            lv = levels[k]
+            levels[k + 1].A = (lv.R @ lv.A @ lv.P).tocsr()
+        for lv in levels[:-1]:
+            rebuild_smoother(lv)
+        self.ml.coarse_solver = coarse_grid_solver("pinv")
+
+    def needs_rebuild(self) -> bool:
+        if self.ml is None or self.steps_since_build >= self.rebuild_every:
+            return True
+        return self.fresh_iterations is not None and self.last_iterations > self.rebuild_factor * max(self.fresh_iterations, 1)
+
+    # -- solve -----------------------------------------------------------------------------------
+    def solve(self, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, vol: np.ndarray) -> tuple[np.ndarray, SolveReport]:
+        t0 = time.perf_counter()
+        b = b - b.mean()  # project onto the range of the singular Neumann operator
+        rebuilt = self.needs_rebuild()
+        if rebuilt:
+            self._build(A)
+        else:
+            self._refresh(A)
+        t1 = time.perf_counter()
+        residuals: list[float] = []
+        M = self.ml.aspreconditioner(cycle="V")
+        p, info = pyamg.krylov.cg(A, b, x0=x0, tol=self.tol, maxiter=self.maxiter, M=M, residuals=residuals, criteria="rr")
+        t2 = time.perf_counter()
+        iterations = max(len(residuals) - 1, 0)
+        bnorm = float(np.linalg.norm(b)) or 1.0
+        res = float(np.linalg.norm(b - A @ p)) / bnorm
+        p = p - np.dot(vol, p) / vol.sum()
+        self.steps_since_build += 1
+        self.last_iterations = iterations
+        if self.fresh_iterations is None:
+            self.fresh_iterations = iterations
+        converged = bool(np.isfinite(res) and (info == 0 or res <= self.tol))
+        return p, SolveReport(iterations, res, converged, rebuilt, t1 - t0, t2 - t1)
+
+
+def csr_from_system(system: PPESystem) -> tuple[sp.csr_matrix, np.ndarray]:
+    """scipy CSR view of the device arrays (no copy on the CPU, one transfer each on CUDA)."""
+    n, nnz = system.n, system.nnz
+    indptr = system.indptr.numpy()[: n + 1]
+    indices = system.indices.numpy()[:nnz]
+    data = system.data.numpy()[:nnz]
+    A = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    return A, system.b.numpy()[:n]

@@ -1,0 +1,179 @@
+"""Simulation: connects the case, the particle state, the neighbour list, the PPE and the clock.
+
+``integrator.step`` decides the order of the algorithm; this class owns the buffers, chooses the
+time step, checks the run's health every step and hands frames to the output writer.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import warp as wp
+
+from . import metrics as metrics_mod
+from .cases import build_particles
+from .config import Case
+from .integrator import PhaseTimer, StepReport, step
+from .neighbors import NeighborList
+from .ppe.assemble import PPEAssembler
+from .ppe.solve import PressureSolver
+from .state import ParticleState, SphParams, make_state
+from .timestep import BAD_NONFINITE, TimeStepper
+
+log = logging.getLogger("warpsph")
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (blow-up, solver failure, time-step collapse); one-line diagnostic."""
+
+
+@dataclass
+class RunSummary:
+    steps: int
+    t: float
+    wall_s: float
+    particle_count: int
+    fluid_count: int
+    device: str
+
+
+def resolve_device(name: str | None) -> str:
+    wp.init()
+    if name in (None, "", "cpu"):
+        return "cpu"
+    if name == "cuda":
+        name = "cuda:0"
+    if name.startswith("cuda"):
+        if wp.get_cuda_device_count() == 0:
+            raise ValueError(f"--device {name}: no CUDA device is available (Warp sees only the CPU)")
+        try:
+            wp.get_device(name)
+        except Exception:
+            raise ValueError(f"--device {name}: no such device (Warp sees {wp.get_cuda_device_count()} CUDA device(s))") from None
+        return name
+    raise ValueError(f"--device {name}: expected cpu, cuda or cuda:N")
+
+
+class Simulation:
+    """A case set up on a device, ready to ``run()``; fields readable with ``fields()``."""
+
+    def __init__(self, case: Case, device: str | None = "cpu", profile: bool = False):
+        self.case = case
+        self.device = resolve_device(device)
+        arrays, nf = build_particles(case)
+        self.host_mass = arrays["m"].copy()
+        self.state: ParticleState = make_state(arrays, nf, self.device)
+        self.params = self._params(arrays)
+        dev = self.device
+        n = self.state.particle_count
+        self.phase_mu = wp.array(np.array([case.phase_mu(ph) for ph in case.phases], np.float32), dtype=float, device=dev)
+        self.theta = wp.zeros(n, dtype=float, device=dev)
+        self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)
+        self.v_star = wp.zeros(n, dtype=wp.vec2, device=dev)
+        self.v_new = wp.zeros(nf, dtype=wp.vec2, device=dev)
+        self.accel_extra = wp.zeros(nf, dtype=wp.vec2, device=dev)
+        self.dt_array = wp.zeros(1, dtype=float, device=dev)
+        self.neighbors = NeighborList(n, nf, self.params, dev)
+        self.assembler = PPEAssembler(nf, dev)
+        s = case.solver
+        self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every)
+        self.p_host = np.zeros(nf)
+        self.stepper = TimeStepper(case, nf, dev)
+        self.timer = PhaseTimer(profile)
+        self.surface_tension = None  # set by the two-phase module when sigma > 0
+        self.shifting = None
+        self.t = 0.0
+        self.steps = 0
+        self.last_report: StepReport | None = None
+        self.u_max = 0.0
+
+    def _params(self, arrays) -> SphParams:
+        c = self.case
+        prm = SphParams()
+        prm.h = c.h
+        prm.dx = c.dx
+        prm.radius = 3.0 * c.h
+        prm.eta2 = c.solver.eta2_factor * c.h * c.h
+        prm.gravity = wp.vec2(*c.gravity)
+        prm.lower = wp.vec2(*c.domain.lower)
+        prm.upper = wp.vec2(*c.domain.upper)
+        prm.periodic_x = int(c.domain.periodic[0])
+        prm.periodic_y = int(c.domain.periodic[1])
+        nx = max(1, round((c.domain.upper[0] - c.domain.lower[0]) / c.dx))
+        ny = max(1, round((c.domain.upper[1] - c.domain.lower[1]) / c.dx))
+        prm.wall_volume = (c.domain.upper[0] - c.domain.lower[0]) / nx * (c.domain.upper[1] - c.domain.lower[1]) / ny
+        prm.beta_max = c.solver.beta_max
+        prm.fluid_count = self.state.fluid_count
+        return prm
+
+    # ---------------------------------------------------------------------------------------------
+    def fields(self) -> dict[str, np.ndarray]:
+        """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls)."""
+        return self.state.numpy()
+
+    def choose_dt(self, t_target: float) -> tuple[float, str]:
+        limits = self.stepper.limits(self.u_max)
+        if limits:
+            name = min(limits, key=limits.get)
+            dt = limits[name]
+        else:
+            name, dt = "output interval", t_target - self.t
+        remaining = t_target - self.t
+        if dt >= remaining:
+            return remaining, name
+        n = math.ceil(remaining / dt - 1e-9)
+        return remaining / n, name
+
+    def advance_to(self, t_target: float, on_step=None) -> None:
+        """Step until t_target (landing on it exactly)."""
+        while self.t < t_target - 1e-12 * max(1.0, abs(t_target)):
+            dt, limit = self.choose_dt(t_target)
+            if dt < self.case.solver.dt_min:
+                raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: time step {dt:.3g} s ({limit}) fell below solver.dt_min = {self.case.solver.dt_min:g} s")
+            rep = step(self, dt, limit)
+            self.steps += 1
+            self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
+            self.last_report = rep
+            self.u_max, flag, where = self.stepper.check(self.state, self.params)
+            if flag:
+                xw = self.state.x.numpy()[where]
+                what = "a non-finite velocity, pressure or position" if flag == BAD_NONFINITE else "a particle outside the fluid box (through a wall)"
+                raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: {what} at particle {where}, x = ({xw[0]:.4g}, {xw[1]:.4g}) m")
+            if not rep.ppe_converged:
+                raise SimulationError(
+                    f"step {self.steps}, t = {self.t:.6g} s: the PPE did not reach solver.ppe_tol = {self.case.solver.ppe_tol:g} "
+                    f"in {rep.ppe_iterations} iterations (residual {rep.ppe_residual:.3g})")
+            if on_step is not None:
+                on_step(self, rep)
+
+    def metrics(self) -> dict[str, float]:
+        return metrics_mod.evaluate(self, self.case.metrics)
+
+    def run(self, writer=None, progress=None) -> RunSummary:
+        """Advance to t_end, writing an output at every output time."""
+        t0 = time.perf_counter()
+        every = self.case.output_every
+        if writer is not None and self.steps == 0:
+            writer.output(self)
+        k = round(self.t / every)
+        while self.t < self.case.t_end - 1e-12 * self.case.t_end:
+            k += 1
+            target = min(k * every, self.case.t_end)
+            if target <= self.t:
+                continue
+            self.advance_to(target, on_step=progress)
+            if writer is not None:
+                writer.output(self)
+        wall = time.perf_counter() - t0
+        return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device)
+
+
+def load_case(path, overrides=None, device: str | None = "cpu") -> Simulation:
+    """Read a case file (with dotted-key overrides) and set it up on ``device``."""
+    from .config import load_case as _load
+
+    return Simulation(_load(path, overrides), device=device)

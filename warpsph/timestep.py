@@ -1,0 +1,89 @@
+"""Time step limits (explicit predictor) and the per-step health check.
+
+dt = min(cfl h / u_max, visc h^2 / nu_max, force sqrt(h / |g|), capillary sqrt(rho_mean h^3 / (2 pi sigma)),
+dt_max), each coefficient from ``[solver]``; the limiting one is reported. u_max includes the wall
+speeds, so a case that starts at rest with moving walls (Couette) gets a sensible first step.
+The capillary limit follows Brackbill et al. (1992) / Morris (2000), with rho_mean the mean of the
+two phases' rest densities.
+"""
+
+from __future__ import annotations
+
+import math
+
+import warp as wp
+
+from .config import Case
+from .state import SphParams
+
+BAD_NONFINITE = wp.constant(1)
+BAD_OUTSIDE = wp.constant(2)
+
+
+@wp.kernel
+def reduce_speed_and_check(
+    x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), p: wp.array(dtype=float), prm: SphParams,
+    out_v2: wp.array(dtype=float), flag: wp.array(dtype=wp.int32), where: wp.array(dtype=wp.int32),
+):
+    """max |v|^2 over fluid particles; flag non-finite fields and particles outside the fluid box."""
+    i = wp.tid()
+    vi = v[i]
+    xi = x[i]
+    v2 = wp.dot(vi, vi)
+    bad = int(0)
+    if not (wp.isfinite(v2) and wp.isfinite(p[i]) and wp.isfinite(xi[0]) and wp.isfinite(xi[1])):
+        bad = BAD_NONFINITE
+    else:
+        wp.atomic_max(out_v2, 0, v2)
+        tol = 0.5 * prm.dx  # a particle this deep in a wall layer has gone through it
+        if prm.periodic_x == 0 and (xi[0] < prm.lower[0] - tol or xi[0] > prm.upper[0] + tol):
+            bad = BAD_OUTSIDE
+        if prm.periodic_y == 0 and (xi[1] < prm.lower[1] - tol or xi[1] > prm.upper[1] + tol):
+            bad = BAD_OUTSIDE
+    if bad != 0:
+        wp.atomic_max(flag, 0, bad)
+        where[0] = i
+
+
+class TimeStepper:
+    def __init__(self, case: Case, fluid_count: int, device):
+        s = case.solver
+        self.case = case
+        h = case.h
+        self.device = device
+        self.fluid_count = fluid_count
+        nus = [case.phase_mu(ph) / ph.rho0 for ph in case.phases]
+        self.fixed: dict[str, float] = {}
+        nu_max = max(nus) if nus else 0.0
+        if nu_max > 0:
+            self.fixed["viscous"] = s.visc * h * h / nu_max
+        g = math.hypot(*case.gravity)
+        if g > 0:
+            self.fixed["body force"] = s.force * math.sqrt(h / g)
+        st = case.surface_tension
+        if st is not None and st.sigma > 0:
+            rho_mean = sum(ph.rho0 for ph in case.phases) / len(case.phases)
+            self.fixed["capillary"] = s.capillary * math.sqrt(rho_mean * h**3 / (2 * math.pi * st.sigma))
+        if math.isfinite(s.dt_max):
+            self.fixed["dt_max"] = s.dt_max
+        walls = [case.wall(side) for side in ("bottom", "top", "left", "right")]
+        self.wall_speed = max([math.hypot(*w.velocity) for w in walls if w is not None] + [0.0])
+        self.v2 = wp.zeros(1, dtype=float, device=device)
+        self.flag = wp.zeros(1, dtype=wp.int32, device=device)
+        self.where = wp.zeros(1, dtype=wp.int32, device=device)
+
+    def check(self, state, prm: SphParams) -> tuple[float, int, int]:
+        """(u_max [m/s], flag, particle index of a bad particle) in one host read-back."""
+        self.v2.zero_()
+        self.flag.zero_()
+        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, prm],
+                  outputs=[self.v2, self.flag, self.where], device=self.device)
+        v2 = float(self.v2.numpy()[0])
+        return math.sqrt(max(v2, 0.0)), int(self.flag.numpy()[0]), int(self.where.numpy()[0])
+
+    def limits(self, u_max: float) -> dict[str, float]:
+        lim = dict(self.fixed)
+        u = max(u_max, self.wall_speed)
+        if u > 0:
+            lim["CFL"] = self.case.solver.cfl * self.case.h / u
+        return lim

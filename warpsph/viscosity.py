@@ -1,0 +1,65 @@
+"""Predictor, seed Eq. 12: u* = u^n + dt (g + (mu/rho) lap u + a_s), a_s the CSF acceleration (Eq. 31).
+
+The viscous term is Cleary's form of Morris' operator, seed Eq. 13:
+(mu/rho lap u)_a = sum_b m_b / (rho_a rho_b) * 4 mu_a mu_b / (mu_a + mu_b)
+                   * (u_ab . ...) r_ab . grad_a W_ab / (|r_ab|^2 + eta^2),
+with the harmonic mean of mu across phases and eta^2 = solver.eta2_factor * h^2 (default 0.01 h^2).
+A wall neighbour b has the volume of a lattice cell, the density and viscosity of particle a, and
+Morris' extrapolated velocity (boundaries.py).
+"""
+
+import warp as wp
+
+from .boundaries import wall_relative_velocity
+from .kernels import grad_w_quintic
+from .neighbors import pair_vector
+from .state import TAG_FLUID, SphParams
+
+
+@wp.func
+def viscous_pair(mu_a: float, mu_b: float, f_ab: float) -> float:
+    """4 mu_a mu_b / (mu_a + mu_b) * F_ab (twice the harmonic mean; Eq. 13)."""
+    s = mu_a + mu_b
+    w = float(0.0)
+    if s > 0.0:
+        w = 4.0 * mu_a * mu_b / s * f_ab
+    return w
+
+
+@wp.kernel
+def predict_velocity(
+    x: wp.array(dtype=wp.vec2),
+    v: wp.array(dtype=wp.vec2),
+    m: wp.array(dtype=float),
+    rho: wp.array(dtype=float),
+    phase: wp.array(dtype=wp.int32),
+    tag: wp.array(dtype=wp.int32),
+    n_wall: wp.array(dtype=wp.vec2),
+    d_wall: wp.array(dtype=float),
+    v_wall: wp.array(dtype=wp.vec2),
+    phase_mu: wp.array(dtype=float),
+    accel_extra: wp.array(dtype=wp.vec2),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    dt: wp.array(dtype=float),
+    v_star: wp.array(dtype=wp.vec2),
+):
+    i = wp.tid()
+    xi = x[i]
+    vi = v[i]
+    rho_i = rho[i]
+    mu_i = phase_mu[phase[i]]
+    acc = wp.vec2(0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        r = pair_vector(xi, x[j], prm)
+        rr = wp.length(r)
+        if rr > 0.0:
+            f = wp.dot(r, grad_w_quintic(r, rr, prm.h)) / (rr * rr + prm.eta2)
+            if tag[j] == TAG_FLUID:
+                acc += (m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], f)) * (vi - v[j])
+            else:
+                vab = wall_relative_velocity(vi, r, tag[j], n_wall[j], d_wall[j], v_wall[j], prm)
+                acc += (prm.wall_volume / rho_i * 2.0 * mu_i * f) * vab
+    v_star[i] = vi + dt[0] * (prm.gravity + acc + accel_extra[i])
