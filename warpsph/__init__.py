@@ -2,6 +2,13 @@
 
 __version__ = "0.1.0"
 
+import os as _os
+
+import warp as _wp
+
+if not _os.environ.get("WARPSPH_WARP_VERBOSE"):
+    _wp.config.quiet = True  # Warp's banner and per-module compile lines; set WARPSPH_WARP_VERBOSE=1 to see them
+
 from .config import Case, CaseError  # noqa: E402
 from .simulation import Simulation, SimulationError, load_case  # noqa: E402
 

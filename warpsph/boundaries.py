@@ -9,13 +9,17 @@ d_A = (x_a - x_B) . n_B - d_B from that wall:
   beta = min(beta_max, 1 + d_B / d_A). A free-slip wall applies this to the normal component only,
   so the tangential shear stress vanishes.
 * **pressure** (PPE and correction, seed Eqs. 14-16): the pairwise ghost pressure
-  p_B = p_a - ((x_a - x_B) . n_B) rho_a ((u*_a - v_w) . n_B) / dt, which imposes the Neumann
-  condition dp/dn = rho (u* - v_w) . n / dt that makes u^{n+1} . n = v_w . n at the wall (for a
-  fluid at rest this is the hydrostatic p_B = p_a + rho_a |g| (y_a - y_B)). The wall terms are
+  p_B = p_a - ((x_a - x_B) . n_B) rho_a ((u*_a - v_w) . n_B) / dt - rho_a g_t . (x_a - x_B)_t,
+  whose normal part imposes the Neumann condition dp/dn = rho (u* - v_w) . n / dt that makes
+  u^{n+1} . n = v_w . n at the wall, and whose tangential part is the hydrostatic estimate (for a
+  fluid at rest p_B = p_a + rho_a g . (x_B - x_a) exactly). The wall terms are
   known once u* is, so they go to the right-hand side and the matrix couples fluid particles
   only (it stays symmetric). See ppe/assemble.py for the null space this leaves.
 * **divergence**: with that ghost pressure the ghost velocity's normal part mirrors u*_a, so wall
   particles add nothing to div u*; the wall enters through the Neumann pressure.
+
+Corner particles (where two walls meet) have the diagonal normal for the velocity and apply both
+walls' normal conditions for the pressure (``corner`` field).
 
 Walls may move tangentially (Couette); wall particles themselves stay where they are.
 """
@@ -47,6 +51,21 @@ def wall_relative_velocity(
 
 
 @wp.func
-def wall_pressure_jump(r_ab: wp.vec2, n_b: wp.vec2, rho_a: float, u_star_a: wp.vec2, vw_b: wp.vec2, dt: float) -> float:
-    """p_B - p_a of the pairwise ghost pressure (Neumann dp/dn = rho (u* - v_w).n / dt) [Pa]."""
-    return -wp.dot(r_ab, n_b) * rho_a * wp.dot(u_star_a - vw_b, n_b) / dt
+def wall_pressure_jump(
+    r_ab: wp.vec2, n_b: wp.vec2, corner_b: int, rho_a: float, u_star_a: wp.vec2, vw_b: wp.vec2, g: wp.vec2, dt: float
+) -> float:
+    """p_B - p_a of the pairwise ghost pressure [Pa].
+
+    Normal to the wall: the Neumann condition dp/dn = rho (u* - v_w).n / dt. Along the wall: the
+    hydrostatic estimate dp/dt = rho g.t (as in Adami et al. 2012), so a wall beside a column of
+    fluid carries its weight. A corner particle belongs to both walls, so both normal conditions
+    apply: the jump uses the whole vector, -rho_a r_ab . (u*_a - v_w) / dt.
+    """
+    du = u_star_a - vw_b
+    jump = float(0.0)
+    if corner_b != 0:
+        jump = -wp.dot(r_ab, du) * rho_a / dt
+    else:
+        rn = wp.dot(r_ab, n_b)
+        jump = -rn * rho_a * wp.dot(du, n_b) / dt - rho_a * (wp.dot(g, r_ab) - wp.dot(g, n_b) * rn)
+    return jump

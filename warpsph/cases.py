@@ -72,6 +72,7 @@ def build_particles(case: Case) -> tuple[dict[str, np.ndarray], int]:
         "tag": np.full(x.shape, int(Tag.FLUID), np.int32),
         "n_wall": np.zeros((len(x), 2)),
         "d_wall": np.zeros(len(x)),
+        "corner": np.zeros(len(x), np.int32),
         "v_wall": np.zeros((len(x), 2)),
     }
     walls = _walls(case, (sx, sy))
@@ -91,7 +92,7 @@ def _walls(case: Case, spacing: tuple[float, float]) -> dict[str, np.ndarray]:
     nl = wall_layers(case)
     nx = int(round((hi[0] - lo[0]) / sx))
     ny = int(round((hi[1] - lo[1]) / sy))
-    rows: dict[str, list] = {"x": [], "n_wall": [], "d_wall": [], "v_wall": [], "tag": []}
+    rows: dict[str, list] = {"x": [], "n_wall": [], "d_wall": [], "v_wall": [], "tag": [], "corner": []}
 
     def tag_of(side):
         w = case.wall(side)
@@ -105,6 +106,7 @@ def _walls(case: Case, spacing: tuple[float, float]) -> dict[str, np.ndarray]:
         rows["d_wall"].append(dist)
         rows["v_wall"].append(np.tile(w.velocity, (k, 1)))
         rows["tag"].append(np.full(k, tag_of(side), np.int32))
+        rows["corner"].append(np.zeros(k, np.int32))
 
     ix = np.arange(nx)
     iy = np.arange(ny)
@@ -147,8 +149,9 @@ def _walls(case: Case, spacing: tuple[float, float]) -> dict[str, np.ndarray]:
             rows["d_wall"].append(d)
             rows["v_wall"].append(np.tile(w.velocity, (k, 1)))
             rows["tag"].append(np.full(k, tag_of(vside), np.int32))
+            rows["corner"].append(np.ones(k, np.int32))
     if not rows["x"]:
-        return {"x": np.zeros((0, 2)), "n_wall": np.zeros((0, 2)), "d_wall": np.zeros(0), "v_wall": np.zeros((0, 2)),
+        return {"x": np.zeros((0, 2)), "n_wall": np.zeros((0, 2)), "d_wall": np.zeros(0), "v_wall": np.zeros((0, 2)), "corner": np.zeros(0, np.int32),
                 "tag": np.zeros(0, np.int32), "phase": np.zeros(0, np.int32), "m": np.zeros(0), "rho": np.zeros(0)}
     out = {k: np.concatenate(v) for k, v in rows.items()}
     n = len(out["x"])

@@ -132,7 +132,7 @@ class Solver:
     """Time stepping and the pressure Poisson equation."""
 
     h_factor: float = 1.0  # smoothing length h = h_factor * dx (support 3h)
-    eta2_factor: float = 0.01  # eta^2 = eta2_factor * h^2 in Eqs. 13 and 15
+    eta2_factor: float = 1e-4  # eta^2 = eta2_factor * h^2 in Eqs. 13, 15 (0.01 biases nu by ~1%: docs/validation.md)
     cfl: float = 0.25  # dt <= cfl * h / u_max
     visc: float = 0.125  # dt <= visc * h^2 / nu_max
     force: float = 0.25  # dt <= force * sqrt(h / |g|)
@@ -260,6 +260,8 @@ def _build(cls: type, data: Any, path: str) -> Any:
     for key, value in data.items():
         name = _KEY_ALIASES.get(key, key) if cls is Case else key
         dotted = f"{path}.{key}" if path else key
+        if cls is Case and key == "provenance" and isinstance(value, dict):
+            continue  # written by warpsph into resolved.toml; informational, ignored on load
         if name not in names or name == "source":
             _fail(dotted, "unknown key")
         kwargs[name] = _convert(hints[name], value, dotted)

@@ -40,56 +40,89 @@ class StepReport:
 
 
 def step(sim, dt: float, dt_limit: str = "") -> StepReport:
-    s = sim.state
-    prm = sim.params
-    nf = s.fluid_count
-    dev = sim.device
     tm = sim.timer
     sim.dt_array.fill_(dt)
-    with tm("predict_position"):  # 1
-        wp.launch(predict_position, dim=nf, inputs=[s.x, s.v, sim.dt_array], outputs=[sim.x_old], device=dev)
-        if prm.periodic_x or prm.periodic_y:
-            wp.launch(wrap_positions, dim=nf, inputs=[prm], outputs=[s.x], device=dev)
-    with tm("neighbors"):  # 2
-        sim.neighbors.build(s.x, prm)
-    nl = sim.neighbors
-    with tm("density"):  # 3
-        wp.launch(compute_density, dim=nf, inputs=[s.x, s.m, nl.start, nl.nbr, prm], outputs=[sim.theta, s.rho], device=dev)
-    if sim.surface_tension is not None:  # 4
+    with tm("predict_position"):
+        predict_positions(sim)  # 1
+    with tm("neighbors"):
+        sim.neighbors.build(sim.state.x, sim.params)  # 2
+    with tm("density"):
+        update_density(sim)  # 3
+    if sim.surface_tension is not None:
         with tm("csf"):
-            sim.surface_tension.compute(sim)
-    with tm("predict_velocity"):  # 5
-        wp.launch(
-            predict_velocity,
-            dim=nf,
-            inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
-                    nl.start, nl.nbr, prm, sim.dt_array],
-            outputs=[sim.v_star],
-            device=dev,
-        )
-    with tm("ppe_assemble"):  # 6
-        system = sim.assembler.assemble(s, sim.theta, sim.v_star, nl, prm, sim.dt_array)
-        A, b = csr_from_system(system)
-    with tm("ppe_solve"):  # 7
-        p0 = sim.p_host
-        vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
-        p, rep = sim.pressure_solver.solve(A, b, p0, vol)
-        sim.p_host = p
-        s.p.assign(np.concatenate([p.astype(np.float32), np.zeros(s.wall_count, np.float32)]))
-    with tm("correct"):  # 8
-        wp.launch(
-            correct_velocity,
-            dim=nf,
-            inputs=[s.x, sim.v_star, s.p, sim.theta, s.rho, s.tag, s.n_wall, s.v_wall, nl.start, nl.nbr, prm, sim.dt_array],
-            outputs=[sim.v_new],
-            device=dev,
-        )
-    with tm("advance"):  # 9
-        wp.launch(advance_position, dim=nf, inputs=[sim.x_old, s.v, sim.v_new, prm, sim.dt_array], outputs=[s.x, s.v], device=dev)
-    if sim.shifting is not None:  # 10
+            sim.surface_tension.compute(sim)  # 4
+    with tm("predict_velocity"):
+        predict_velocities(sim)  # 5
+    with tm("ppe_assemble"):
+        A, b = assemble_ppe(sim)  # 6
+    with tm("ppe_solve"):
+        rep = solve_ppe(sim, A, b)  # 7
+    with tm("correct"):
+        correct_velocities(sim)  # 8
+    with tm("advance"):
+        advance_positions(sim)  # 9
+    if sim.shifting is not None:
         with tm("shift"):
-            sim.shifting.apply(sim, dt)
+            sim.shifting.apply(sim, dt)  # 10
     return StepReport(dt, dt_limit, rep.iterations, rep.residual, rep.converged, rep.rebuilt, tm.last())
+
+
+def predict_positions(sim) -> None:
+    s, prm = sim.state, sim.params
+    wp.launch(predict_position, dim=s.fluid_count, inputs=[s.x, s.v, sim.dt_array], outputs=[sim.x_old], device=sim.device)
+    if prm.periodic_x or prm.periodic_y:
+        wp.launch(wrap_positions, dim=s.fluid_count, inputs=[prm], outputs=[s.x], device=sim.device)
+
+
+def update_density(sim) -> None:
+    s, nl = sim.state, sim.neighbors
+    wp.launch(compute_density, dim=s.fluid_count, inputs=[s.x, s.m, nl.start, nl.nbr, sim.params],
+              outputs=[sim.theta, s.rho], device=sim.device)
+
+
+def predict_velocities(sim) -> None:
+    s, nl = sim.state, sim.neighbors
+    wp.launch(
+        predict_velocity,
+        dim=s.fluid_count,
+        inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
+                nl.start, nl.nbr, sim.params, sim.dt_array],
+        outputs=[sim.v_star],
+        device=sim.device,
+    )
+
+
+def assemble_ppe(sim):
+    """A (scipy CSR, a view of the device arrays on the CPU) and b of the PPE at the current state."""
+    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array)
+    return csr_from_system(system)
+
+
+def solve_ppe(sim, A, b):
+    s = sim.state
+    nf = s.fluid_count
+    vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
+    p, rep = sim.pressure_solver.solve(A, b, sim.p_host, vol)
+    sim.p_host = p
+    s.p.assign(np.concatenate([p.astype(np.float32), np.zeros(s.wall_count, np.float32)]))
+    return rep
+
+
+def correct_velocities(sim) -> None:
+    s, nl = sim.state, sim.neighbors
+    wp.launch(
+        correct_velocity,
+        dim=s.fluid_count,
+        inputs=[s.x, sim.v_star, s.p, sim.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, sim.params, sim.dt_array],
+        outputs=[sim.v_new],
+        device=sim.device,
+    )
+
+
+def advance_positions(sim) -> None:
+    s = sim.state
+    wp.launch(advance_position, dim=s.fluid_count, inputs=[sim.x_old, s.v, sim.v_new, sim.params, sim.dt_array],
+              outputs=[s.x, s.v], device=sim.device)
 
 
 class PhaseTimer:

@@ -29,6 +29,7 @@ def correct_velocity(
     rho: wp.array(dtype=float),
     tag: wp.array(dtype=wp.int32),
     n_wall: wp.array(dtype=wp.vec2),
+    corner: wp.array(dtype=wp.int32),
     v_wall: wp.array(dtype=wp.vec2),
     start: wp.array(dtype=wp.int32),
     nbr: wp.array(dtype=wp.int32),
@@ -50,7 +51,7 @@ def correct_velocity(
             if tag[j] == TAG_FLUID:
                 g += (1.0 / theta[j] * 2.0 / (rho_i + rho[j]) * (p[j] - p[i])) * gw
             else:
-                jump = wall_pressure_jump(r, n_wall[j], rho_i, ui, v_wall[j], dt[0])
+                jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_wall[j], prm.gravity, dt[0])
                 g += (prm.wall_volume / rho_i * jump) * gw
     v_new[i] = ui - dt[0] * g
 

@@ -115,6 +115,35 @@ class Simulation:
         """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls)."""
         return self.state.numpy()
 
+    def frame_fields(self) -> dict[str, np.ndarray]:
+        """Fields written to a VTK frame (the phase colour is added by the two-phase module)."""
+        f = self.fields()
+        if self.surface_tension is not None:
+            f["color"] = self.surface_tension.color_host(self)
+        return f
+
+    def checkpoint_arrays(self) -> dict[str, np.ndarray]:
+        s = self.state
+        return {
+            "x": s.x.numpy(), "v": s.v.numpy(), "p": s.p.numpy(), "rho": s.rho.numpy(),
+            "p_host": self.p_host, "t": np.float64(self.t), "steps": np.int64(self.steps),
+            "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count),
+        }
+
+    def restore_checkpoint(self, data) -> None:
+        s = self.state
+        if int(data["fluid_count"]) != s.fluid_count or len(data["x"]) != s.particle_count:
+            raise ValueError("the checkpoint does not match this case (different particle count)")
+        s.x.assign(data["x"])
+        s.v.assign(data["v"])
+        s.p.assign(data["p"])
+        s.rho.assign(data["rho"])
+        self.p_host = np.array(data["p_host"], dtype=np.float64)
+        self.t = float(data["t"])
+        self.steps = int(data["steps"])
+        self.u_max = float(data["u_max"])
+        self.pressure_solver.reset()
+
     def choose_dt(self, t_target: float) -> tuple[float, str]:
         limits = self.stepper.limits(self.u_max)
         if limits:

@@ -57,6 +57,7 @@ class ParticleState:
     tag: wp.array  # Tag, int32
     n_wall: wp.array  # wall particles: unit normal into the fluid, vec2 (fluid: 0)
     d_wall: wp.array  # wall particles: distance behind the wall surface [m] (fluid: 0)
+    corner: wp.array  # wall particles: 1 where two walls meet, int32
     v_wall: wp.array  # wall particles: wall velocity [m/s], vec2
     fluid_count: int
     wall_count: int
@@ -104,6 +105,7 @@ def make_state(arrays: dict[str, np.ndarray], fluid_count: int, device) -> Parti
         tag=i32("tag"),
         n_wall=vec("n_wall"),
         d_wall=flt("d_wall"),
+        corner=i32("corner"),
         v_wall=vec("v_wall"),
         fluid_count=fluid_count,
         wall_count=n - fluid_count,

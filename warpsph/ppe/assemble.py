@@ -52,6 +52,7 @@ def fill_ppe_rows(
     rho: wp.array(dtype=float),
     tag: wp.array(dtype=wp.int32),
     n_wall: wp.array(dtype=wp.vec2),
+    corner: wp.array(dtype=wp.int32),
     v_wall: wp.array(dtype=wp.vec2),
     start: wp.array(dtype=wp.int32),
     nbr: wp.array(dtype=wp.int32),
@@ -92,7 +93,7 @@ def fill_ppe_rows(
             diag += w
             k_out += 1
         else:
-            jump = wall_pressure_jump(r, n_wall[j], rho_i, ui, v_wall[j], h)  # p_B - p_a
+            jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_wall[j], prm.gravity, h)  # p_B - p_a
             lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
     data[row] = diag
     div[i] = div_i
@@ -137,7 +138,7 @@ class PPEAssembler:
         wp.launch(
             fill_ppe_rows,
             dim=n,
-            inputs=[s.x, v_star, theta, s.rho, s.tag, s.n_wall, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt],
+            inputs=[s.x, v_star, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt],
             outputs=[self.indices, self.data, self.b, self.div],
             device=self.device,
         )

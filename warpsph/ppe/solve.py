@@ -1,10 +1,13 @@
 """PressureSolver: CG preconditioned by an algebraic multigrid V-cycle (pyamg), on the host.
 
 The hierarchy (Ruge-Stuben by default, smoothed aggregation on request) is built once and reused:
-particles keep their index, so the prolongators of an earlier step still interpolate well. Every
-step the Galerkin coarse operators R A P are recomputed for the new matrix (a few % of a fresh
-setup); the whole hierarchy is rebuilt when the CG iterations exceed ``rebuild_factor`` times the
-count right after the last rebuild, or every ``rebuild_every`` steps. The solve warm-starts from
+particles keep their index, so the prolongators and coarse operators of an earlier step still make
+a good preconditioner for the new fine matrix. Every step only the fine-level matrix (and its
+smoother) is replaced; the whole hierarchy is rebuilt when the CG iterations exceed
+``rebuild_factor`` times the count right after the last rebuild, or every ``rebuild_every`` steps.
+Measured on start-up Couette at 40 across (2-core CPU, 2026-12-12): this "stale" reuse took 8.9
+iterations per step on average and 8.0 s; recomputing the Galerkin operators R A P every step took
+10.7 iterations and 9.6 s; a fresh hierarchy every step 6.2 iterations and 9.4 s. The solve warm-starts from
 the previous pressure. A solve that does not reach its tolerance within ``maxiter`` is reported
 in the SolveReport (``converged = False``); the integrator stops the run on it.
 
@@ -21,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 import pyamg
 import scipy.sparse as sp
-from pyamg.multilevel import coarse_grid_solver
 from pyamg.relaxation.smoothing import rebuild_smoother
 
 from .assemble import PPESystem
@@ -59,15 +61,17 @@ class PressureSolver:
         self.fresh_iterations = None
 
     def _refresh(self, A: sp.csr_matrix) -> None:
-        """Recompute the Galerkin coarse operators R A P for a new fine matrix."""
-        levels = self.ml.levels
-        levels[0].A = A
-        for k in range(len(levels) - 1):
-            lv = levels[k]
-            levels[k + 1].A = (lv.R @ lv.A @ lv.P).tocsr()
-        for lv in levels[:-1]:
-            rebuild_smoother(lv)
-        self.ml.coarse_solver = coarse_grid_solver("pinv")
+        """Put the new fine matrix into the existing hierarchy (coarse levels kept)."""
+        if len(self.ml.levels) == 1:  # a problem small enough for the coarse solver alone
+            self._build(A)
+            return
+        self.ml.levels[0].A = A
+        rebuild_smoother(self.ml.levels[0])
+
+    def reset(self) -> None:
+        """Drop the hierarchy; the next solve builds a fresh one (done at every checkpoint)."""
+        self.ml = None
+        self.fresh_iterations = None
 
     def needs_rebuild(self) -> bool:
         if self.ml is None or self.steps_since_build >= self.rebuild_every:

@@ -1,0 +1,38 @@
+# warpsph: `make demo` and `make test` set everything up from python3 alone.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.warpsph-installed
+DEMO_CASE ?= cases/bubble_hysing_tc1.toml
+DEMO_OUT ?= out/demo
+export OPENBLAS_NUM_THREADS ?= 1
+
+.PHONY: setup demo test validate bench clean
+
+# (Re)create the venv when it is missing or broken, reinstall when pyproject.toml changes.
+$(STAMP): pyproject.toml
+	@if ! $(BIN)/python -c "import sys" >/dev/null 2>&1; then \
+		echo "creating $(VENV)"; rm -rf $(VENV); $(PY) -m venv $(VENV); fi
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test]'
+	@touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/warpsph run $(DEMO_CASE) --out $(DEMO_OUT) --overwrite --png
+	$(BIN)/warpsph plot $(DEMO_OUT)
+	@echo ""
+	@echo "Demo outputs in $(DEMO_OUT)/: metrics.csv, run.pvd (open in ParaView), frames/*.vtp, png/*.png, plots/*.png"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+validate: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow -s
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_step.py
+
+clean:
+	rm -rf out .pytest_cache

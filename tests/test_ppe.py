@@ -1,0 +1,108 @@
+"""The PPE (seed Eqs. 14-15): symmetry, row sums, a manufactured Laplacian, the solve and the projection."""
+
+import numpy as np
+import scipy.sparse as sp
+
+from helpers import box_case
+from warpsph.integrator import assemble_ppe, correct_velocities, solve_ppe, update_density
+from warpsph.projection import compute_divergence
+from warpsph.simulation import Simulation
+import warp as wp
+
+
+def _setup(device, dx=0.025, **over):
+    sim = Simulation(box_case(dx=dx, **over), device)
+    sim.dt_array.fill_(1e-3)
+    sim.neighbors.build(sim.state.x, sim.params)
+    update_density(sim)
+    return sim
+
+
+def _interior(x, margin, lo=(0, 0), hi=(1, 1)):
+    return (x[:, 0] > lo[0] + margin) & (x[:, 0] < hi[0] - margin) & (x[:, 1] > lo[1] + margin) & (x[:, 1] < hi[1] - margin)
+
+
+def test_matrix_symmetric_rows_sum_zero(device):
+    """A = D - W is symmetric to round-off and every row sums to zero (the Neumann null space)."""
+    sim = _setup(device)
+    x = sim.state.x.numpy()
+    nf = sim.state.fluid_count
+    rng = np.random.default_rng(0)
+    x[:nf] += rng.uniform(-0.2, 0.2, (nf, 2)) * sim.case.dx
+    sim.state.x.assign(x)
+    sim.neighbors.build(sim.state.x, sim.params)
+    update_density(sim)
+    A, b = assemble_ppe(sim)
+    A = sp.csr_matrix(A, copy=True)
+    assert abs(A - A.T).max() <= 1e-12 * abs(A).max()
+    assert np.abs(np.asarray(A.sum(axis=1)).ravel()).max() <= 1e-10 * abs(A).max()
+    assert np.all(A.diagonal() > 0)
+
+
+def test_manufactured_laplacian(device):
+    """p = x^2 + y^2 (rho = 1) gives div(grad p / rho) = 4 within 2 % on interior particles."""
+    sim = _setup(device, dx=0.02)
+    A, _ = assemble_ppe(sim)
+    nf = sim.state.fluid_count
+    x = sim.state.x.numpy()[:nf].astype(np.float64)
+    p = (x**2).sum(1)
+    vol = 1.0 / sim.theta.numpy()[:nf]
+    lap = -(A @ p) / vol
+    inner = _interior(x, 3.5 * sim.case.h)
+    assert np.all(np.abs(lap[inner] - 4.0) < 0.08)
+
+
+def test_solve_reaches_tolerance_and_projects(device):
+    """For u* = grad(cos(pi x) cos(pi y)) the solve reaches ppe_tol and the correction removes >= 95 % of div u*."""
+    sim = _setup(device, dx=0.02)
+    nf = sim.state.fluid_count
+    x = sim.state.x.numpy()[:nf].astype(np.float64)
+    u = np.zeros((sim.state.particle_count, 2), np.float32)
+    u[:nf, 0] = -np.pi * np.sin(np.pi * x[:, 0]) * np.cos(np.pi * x[:, 1])
+    u[:nf, 1] = -np.pi * np.cos(np.pi * x[:, 0]) * np.sin(np.pi * x[:, 1])
+    sim.v_star.assign(u)
+    A, b = assemble_ppe(sim)
+    div0 = sim.assembler.div.numpy()[:nf].copy()
+    rep = solve_ppe(sim, A, b)
+    assert rep.converged and rep.residual <= sim.case.solver.ppe_tol
+    correct_velocities(sim)
+    div1 = wp.zeros(nf, dtype=float, device=device)
+    s, nl = sim.state, sim.neighbors
+    wp.launch(compute_divergence, dim=nf, inputs=[s.x, sim.v_new, sim.theta, s.tag, nl.start, nl.nbr, sim.params], outputs=[div1], device=device)
+    inner = _interior(x, 3.5 * sim.case.h)
+    r0 = np.sqrt(np.mean(div0[inner] ** 2))
+    r1 = np.sqrt(np.mean(div1.numpy()[inner] ** 2))
+    assert r1 < 0.05 * r0, (r0, r1)
+
+
+def test_warm_start_takes_fewer_iterations(device):
+    """Solving the same system again from its solution takes fewer CG iterations than from zero."""
+    sim = _setup(device, dx=0.02)
+    nf = sim.state.fluid_count
+    rng = np.random.default_rng(3)
+    u = np.zeros((sim.state.particle_count, 2), np.float32)
+    u[:nf] = rng.normal(size=(nf, 2))
+    sim.v_star.assign(u)
+    A, b = assemble_ppe(sim)
+    rep0 = solve_ppe(sim, A, b)
+    rep1 = solve_ppe(sim, A, b)
+    assert rep1.iterations < rep0.iterations
+
+
+def test_hydrostatic_tank(device):
+    """A closed tank at rest: one step gives p = rho g (y_mean - y) within 0.1 % of rho g H, and |u| <= 2e-3 g dt.
+
+    2e-3 is the lattice's gradient-consistency error (test_kernels): the correction removes g dt up to it.
+    """
+    from warpsph.integrator import step
+
+    sim = Simulation(box_case(dx=0.025, gravity=[0.0, -9.81], nu=1e-3, phase=[{"name": "water", "rho0": 1000.0}]), device)
+    step(sim, 1e-3)
+    f = sim.fields()
+    fl = f["tag"] == 0
+    y = f["x"][fl, 1]
+    p = f["p"][fl]
+    expect = 1000 * 9.81 * (y.mean() - y)
+    scale = 1000 * 9.81 * 1.0
+    assert np.max(np.abs(p - expect)) < 1e-3 * scale
+    assert np.max(np.abs(f["v"][fl])) < 2e-3 * 9.81 * 1e-3

@@ -1,0 +1,195 @@
+"""Command line: ``warpsph run|info|render|plot`` (``python -m warpsph``).
+
+Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_USAGE, EXIT_FAILED = 0, 2, 3
+log = logging.getLogger("warpsph")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, no traceback
+        self.exit(EXIT_USAGE, f"warpsph: error: {message} (see --help)\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        if "/" in text:
+            a, b = text.split("/", 1)
+            v = float(a) / float(b)
+        else:
+            v = float(text)
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not v > 0 or v != v or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="warpsph", description="2D incompressible multiphase SPH (projection method) on CPU and CUDA.",
+                epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    r = sub.add_parser("run", help="run a case to t_end", description="Run a case file to its t_end, writing a run folder.",
+                       epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.")
+    r.add_argument("case", help="case file (TOML), e.g. cases/couette.toml")
+    r.add_argument("--out", help="run folder (default out/<case name>)")
+    r.add_argument("--dx", type=_positive_float, help="particle spacing [m] (a number or a fraction like 1/80)")
+    r.add_argument("--t-end", type=_positive_float, help="end time [s]")
+    r.add_argument("--output-every", type=_positive_float, help="output interval [s]")
+    r.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N (default cpu)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case key, e.g. solver.ppe_tol=1e-8 (repeatable)")
+    r.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
+    r.add_argument("--overwrite", action="store_true", help="replace the contents of a non-empty --out")
+    r.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
+    r.add_argument("--png", action="store_true", help="render a PNG per output frame (pyvista, off-screen)")
+    r.add_argument("--quiet", action="store_true", help="print nothing but errors (run.log still gets everything)")
+    sub.add_parser("info", help="versions and the devices Warp sees", description="Print versions and devices.")
+    rd = sub.add_parser("render", help="PNG frames of a run folder", description="Render PNG images of a run's VTK frames (off-screen).")
+    rd.add_argument("run_dir")
+    rd.add_argument("--field", default=None, help="colour particles by this field (default: phase, or |v| for one phase)")
+    rd.add_argument("--frames", default="all", help="'all', 'last' or a comma list of frame numbers")
+    pl = sub.add_parser("plot", help="metric curves against reference data", description="Plot a run's metrics against the case's reference data.")
+    pl.add_argument("run_dir")
+    return p
+
+
+def _setup_logging(quiet: bool) -> None:
+    logger = logging.getLogger("warpsph")
+    logger.setLevel(logging.DEBUG)
+    if not any(getattr(h, "_warpsph_console", False) for h in logger.handlers):
+        h = logging.StreamHandler(sys.stderr)
+        h._warpsph_console = True
+        h.setFormatter(logging.Formatter("%(message)s"))
+        h.setLevel(logging.ERROR if quiet else logging.INFO)
+        logger.addHandler(h)
+    logger.propagate = False
+
+
+def cmd_run(args) -> int:
+    from .config import CaseError, load_case
+    from .io.run import OutputError, RunWriter
+    from .progress import Progress
+    from .simulation import Simulation, SimulationError
+
+    overrides = list(args.set)
+    if args.dx is not None:
+        overrides.append(f"dx={args.dx!r}")
+    if args.t_end is not None:
+        overrides.append(f"t_end={args.t_end!r}")
+    if args.output_every is not None:
+        overrides.append(f"output.every={args.output_every!r}")
+    if args.png:
+        overrides.append("output.png=true")
+    try:
+        case = load_case(args.case, overrides)
+    except CaseError as e:
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    out = Path(args.out) if args.out else Path("out") / case.name
+    writer = RunWriter(out, case, args.device, resume=args.resume, overwrite=args.overwrite, vtk=False if args.no_vtk else None)
+    try:
+        writer.check_folder()
+        import warp as wp
+
+        wp.config.quiet = True
+        sim = Simulation(case, device=args.device)
+    except (OutputError, CaseError, ValueError) as e:
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    writer.device = sim.device
+    writer.start(sim)
+    log.info("warpsph run %s: %d fluid + %d wall particles, dx = %g m, h = %g m, device %s, out %s",
+             case.name, sim.state.fluid_count, sim.state.wall_count, case.dx, case.h, sim.device, out)
+    progress = Progress(case.t_end, quiet=args.quiet, every_s=case.output.progress_every)
+    try:
+        summary = sim.run(writer=writer, progress=progress)
+    except SimulationError as e:
+        progress.close()
+        log.error("simulation failed: %s", e)
+        print(f"warpsph: simulation failed: {e}", file=sys.stderr) if args.quiet else None
+        writer.close()
+        return EXIT_FAILED
+    progress.close()
+    writer.finish(sim)
+    if case.output.png:
+        from .render import render_run
+
+        for path in render_run(out):
+            log.info("wrote %s", path)
+    log.info("done: %d steps to t = %g s in %.1f s on %s; outputs in %s", summary.steps, summary.t, summary.wall_s, summary.device, out)
+    writer.close()
+    return EXIT_OK
+
+
+def cmd_info(args) -> int:
+    import numpy as np
+    import pyamg
+    import warp as wp
+
+    from . import __version__
+
+    wp.config.quiet = True
+    wp.init()
+    print(f"warpsph {__version__}")
+    print(f"warp    {wp.__version__}")
+    print(f"pyamg   {pyamg.__version__}")
+    print(f"numpy   {np.__version__}")
+    try:
+        import pyvista
+
+        print(f"pyvista {pyvista.__version__}")
+    except Exception:
+        print("pyvista not available")
+    print("devices: " + ", ".join(str(d) for d in wp.get_devices()))
+    return EXIT_OK
+
+
+def cmd_render(args) -> int:
+    from .render import RenderError, render_run
+
+    try:
+        paths = render_run(Path(args.run_dir), field=args.field, frames=args.frames)
+    except RenderError as e:
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    for p in paths:
+        print(p)
+    return EXIT_OK
+
+
+def cmd_plot(args) -> int:
+    from .plot import PlotError, plot_run
+
+    try:
+        paths = plot_run(Path(args.run_dir))
+    except PlotError as e:
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    for p in paths:
+        print(p)
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    _setup_logging(getattr(args, "quiet", False))
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    handler = {"run": cmd_run, "info": cmd_info, "render": cmd_render, "plot": cmd_plot}[args.command]
+    try:
+        return handler(args)
+    except KeyboardInterrupt:
+        print("warpsph: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

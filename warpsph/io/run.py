@@ -1,0 +1,206 @@
+"""The run folder: resolved.toml, metrics.csv, frames/*.vtp + run.pvd, checkpoints/, final.npz, run.log.
+
+Every file is written atomically (temporary file, then rename), so a killed run leaves the last
+good frame, metrics and checkpoint intact.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from ..config import Case, case_to_dict
+from .files import atomic_save_npz, atomic_write_text
+from .vtk import have_pyvista, read_pvd, write_frame, write_pvd
+
+log = logging.getLogger("warpsph")
+
+
+class OutputError(RuntimeError):
+    """The output folder cannot be used (one-line message)."""
+
+
+def git_commit() -> str | None:
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+def provenance(device: str) -> dict:
+    import pyamg
+    import warp as wp
+
+    from .. import __version__
+
+    info = {
+        "warpsph": __version__,
+        "warp": wp.__version__,
+        "pyamg": pyamg.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+        "device": device,
+        "host": platform.node(),
+    }
+    commit = git_commit()
+    if commit:
+        info["git_commit"] = commit
+    if device.startswith("cuda"):
+        try:
+            info["device_name"] = wp.get_device(device).name
+        except Exception:
+            pass
+    return info
+
+
+def resolved_toml(case: Case, device: str) -> str:
+    d = case_to_dict(case)
+    d["provenance"] = provenance(device)
+    header = "# Every value this run used (defaults included). Load it back with: warpsph run resolved.toml\n"
+    return header + tomli_w.dumps(d)
+
+
+class RunWriter:
+    def __init__(self, out: str | Path, case: Case, device: str, resume: bool = False, overwrite: bool = False,
+                 vtk: bool | None = None, log_file: bool = True):
+        self.out = Path(out)
+        self.case = case
+        self.device = device
+        self.resume = resume
+        self.overwrite = overwrite
+        self.vtk = case.output.vtk if vtk is None else vtk
+        self.rows: list[dict] = []
+        self.frames: list[tuple[float, str]] = []
+        self.last_checkpoint_t = -np.inf
+        self._handler = None
+        self._log_file = log_file
+
+    # ------------------------------------------------------------------------------------------------
+    def check_folder(self) -> None:
+        """Refuse a non-empty folder unless resuming or overwriting (nothing is written here)."""
+        if self.out.exists() and not self.out.is_dir():
+            raise OutputError(f"--out {self.out}: exists and is not a folder")
+        if self.resume:
+            if not self.latest_checkpoint():
+                raise OutputError(f"--resume: no checkpoint in {self.out / 'checkpoints'}")
+            return
+        if self.out.is_dir() and any(self.out.iterdir()) and not self.overwrite:
+            raise OutputError(f"--out {self.out}: folder is not empty; pass --resume to continue or --overwrite to replace")
+
+    def start(self, sim) -> None:
+        self.check_folder()
+        if self.overwrite and self.out.is_dir():
+            for sub in ("frames", "checkpoints"):
+                d = self.out / sub
+                if d.is_dir():
+                    for f in d.iterdir():
+                        f.unlink()
+            for name in ("metrics.csv", "final.npz", "run.pvd", "run.log", "resolved.toml"):
+                (self.out / name).unlink(missing_ok=True)
+        self.out.mkdir(parents=True, exist_ok=True)
+        (self.out / "checkpoints").mkdir(exist_ok=True)
+        if self.vtk and not have_pyvista():
+            log.warning("pyvista is not importable: no VTK frames will be written")
+            self.vtk = False
+        if self.vtk:
+            (self.out / "frames").mkdir(exist_ok=True)
+        if self._log_file:
+            self._handler = logging.FileHandler(self.out / "run.log", mode="a" if self.resume else "w")
+            self._handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+            logging.getLogger("warpsph").addHandler(self._handler)
+        atomic_write_text(self.out / "resolved.toml", resolved_toml(self.case, self.device))
+        if self.resume:
+            self._restore(sim)
+
+    def close(self) -> None:
+        if self._handler is not None:
+            logging.getLogger("warpsph").removeHandler(self._handler)
+            self._handler.close()
+            self._handler = None
+
+    # ------------------------------------------------------------------------------------------------
+    def output(self, sim) -> None:
+        row = {"t": sim.t, "step": sim.steps}
+        row.update(sim.metrics())
+        self.rows.append(row)
+        self._write_metrics()
+        if self.vtk:
+            k = len(self.frames)
+            name = f"frames/frame_{k:05d}.vtp"
+            write_frame(self.out / name, sim.frame_fields())
+            self.frames.append((sim.t, name))
+            write_pvd(self.out / "run.pvd", self.frames)
+        every = self.case.output.checkpoint_every
+        if every is None or sim.t >= self.last_checkpoint_t + every - 1e-12 or sim.t >= self.case.t_end - 1e-12:
+            self.checkpoint(sim)
+        log.info("output t = %.6g s (step %d): %s", sim.t, sim.steps,
+                 ", ".join(f"{k} = {v:.6g}" for k, v in row.items() if k not in ("t", "step")))
+
+    def _write_metrics(self) -> None:
+        keys: list[str] = []
+        for r in self.rows:
+            for k in r:
+                if k not in keys:
+                    keys.append(k)
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
+        w.writeheader()
+        for r in self.rows:
+            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+        atomic_write_text(self.out / "metrics.csv", buf.getvalue())
+
+    def checkpoint(self, sim) -> None:
+        path = self.out / "checkpoints" / f"ckpt_{sim.steps:09d}.npz"
+        atomic_save_npz(path, **sim.checkpoint_arrays(), n_frames=len(self.frames), n_rows=len(self.rows))
+        self.last_checkpoint_t = sim.t
+        sim.pressure_solver.reset()  # the resumed run starts with a fresh hierarchy too: same numbers
+        old = sorted((self.out / "checkpoints").glob("ckpt_*.npz"))[:-2]
+        for f in old:
+            f.unlink()
+
+    def latest_checkpoint(self) -> Path | None:
+        d = self.out / "checkpoints"
+        if not d.is_dir():
+            return None
+        files = sorted(d.glob("ckpt_*.npz"))
+        return files[-1] if files else None
+
+    def _restore(self, sim) -> None:
+        path = self.latest_checkpoint()
+        data = np.load(path)
+        sim.restore_checkpoint(data)
+        n_rows, n_frames = int(data["n_rows"]), int(data["n_frames"])
+        if (self.out / "metrics.csv").exists():
+            with open(self.out / "metrics.csv") as f:
+                rows = list(csv.DictReader(f))
+            self.rows = [{k: _num(v) for k, v in r.items()} for r in rows[:n_rows]]
+        if (self.out / "run.pvd").exists():
+            self.frames = read_pvd(self.out / "run.pvd")[:n_frames]
+        self.last_checkpoint_t = sim.t
+        log.info("resumed from %s at t = %.6g s, step %d", path.name, sim.t, sim.steps)
+
+    def finish(self, sim) -> None:
+        f = sim.fields()
+        atomic_save_npz(self.out / "final.npz", **f, t=np.float64(sim.t), steps=np.int64(sim.steps))
+
+
+def _num(v: str):
+    try:
+        iv = int(v)
+        return iv
+    except ValueError:
+        pass
+    try:
+        return float(v)
+    except ValueError:
+        return v
