@@ -1,0 +1,97 @@
+"""The command line: exit codes, the run folder, resolved.toml round trip, VTK frames readable."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "warpsph", *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def couette_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "couette"
+    r = run_cli("run", "cases/couette.toml", "--out", str(out), "--dx", "0.05", "--t-end", "0.05", "--output-every", "0.025", "--quiet")
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_run_folder(couette_run):
+    """A run writes resolved.toml, metrics.csv (t first), final.npz with the documented arrays, run.log and frames."""
+    out = couette_run
+    for name in ("resolved.toml", "metrics.csv", "final.npz", "run.log", "run.pvd"):
+        assert (out / name).is_file(), name
+    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "t" and "couette_linf" in header
+    f = np.load(out / "final.npz")
+    n = len(f["x"])
+    assert f["x"].shape == (n, 2) and f["v"].shape == (n, 2)
+    for k in ("p", "rho", "phase", "tag"):
+        assert f[k].shape == (n,)
+    assert set(np.unique(f["tag"])) <= {0, 1, 2} and np.any(f["tag"] == 0)
+
+
+def test_pvd_lists_every_vtp_and_vtk_reads(couette_run):
+    """run.pvd names every frame file, and each .vtp reads back with pyvista with the documented fields."""
+    pv = pytest.importorskip("pyvista")
+    from warpsph.io.vtk import read_pvd
+
+    frames = read_pvd(couette_run / "run.pvd")
+    files = sorted(p.name for p in (couette_run / "frames").glob("*.vtp"))
+    assert sorted(Path(f).name for _, f in frames) == files and len(files) == 3
+    mesh = pv.read(couette_run / frames[-1][1])
+    for k in ("v", "p", "rho", "phase", "tag"):
+        assert k in mesh.point_data
+    assert mesh.n_points == len(np.load(couette_run / "final.npz")["x"])
+
+
+def test_resolved_toml_reproduces_run(couette_run, tmp_path):
+    """resolved.toml loads back as a case, and running it gives the same final state bit for bit."""
+    out2 = tmp_path / "again"
+    r = run_cli("run", str(couette_run / "resolved.toml"), "--out", str(out2), "--quiet", "--no-vtk")
+    assert r.returncode == 0, r.stderr
+    a, b = np.load(couette_run / "final.npz"), np.load(out2 / "final.npz")
+    for k in ("x", "v", "p"):
+        assert np.array_equal(a[k], b[k])
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "cases/couette.toml", "--bogus"],
+    ["run", "cases/couette.toml", "--dx", "-1"],
+    ["run", "cases/couette.toml", "--dx", "abc"],
+    ["run", "cases/couette.toml", "--device", "tpu"],
+    ["run", "cases/couette.toml", "--set", "solver.nope=1"],
+    ["run", "cases/couette.toml", "--set", "dx"],
+    ["run", "no/such/case.toml"],
+    ["frobnicate"],
+    [],
+])
+def test_bad_usage_exits_2(args, tmp_path):
+    """Bad flags, values, keys and files exit 2 with a short message and no traceback; nothing is written."""
+    out = tmp_path / "o"
+    extra = ["--out", str(out)] if args[:1] == ["run"] else []
+    r = run_cli(*args, *extra)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr
+    assert 0 < len(r.stderr.strip().splitlines()) <= 3
+    assert not out.exists()
+
+
+def test_non_empty_out_refused(couette_run):
+    """run into a non-empty folder without --resume/--overwrite exits 2 and leaves it untouched."""
+    before = {p: p.stat().st_mtime_ns for p in couette_run.rglob("*")}
+    r = run_cli("run", "cases/couette.toml", "--out", str(couette_run))
+    assert r.returncode == 2 and "not empty" in r.stderr
+    assert before == {p: p.stat().st_mtime_ns for p in couette_run.rglob("*")}
+
+
+def test_info():
+    """warpsph info prints the versions and the devices."""
+    r = run_cli("info")
+    assert r.returncode == 0 and "warp" in r.stdout and "devices" in r.stdout

@@ -1,0 +1,93 @@
+"""Case files: every shipped case loads; unknown keys and bad values fail with one line naming the key."""
+
+from pathlib import Path
+
+import pytest
+
+from warpsph.config import CaseError, case_from_dict, case_to_dict, load_case
+
+CASES = sorted(Path(__file__).resolve().parents[1].joinpath("cases").glob("*.toml"))
+BASE = {"dx": 0.05, "t_end": 0.1, "nu": 0.01}
+
+
+def test_cases_load():
+    """Every cases/*.toml loads and validates."""
+    assert CASES
+    for path in CASES:
+        load_case(path)
+
+
+def test_round_trip():
+    """case_to_dict(case) loads back to an equal case."""
+    for path in CASES:
+        c = load_case(path)
+        again = case_from_dict(case_to_dict(c), source=c.source)
+        assert again == c
+
+
+def _err(d):
+    with pytest.raises(CaseError) as e:
+        case_from_dict(d)
+    msg = str(e.value)
+    assert "\n" not in msg
+    return msg
+
+
+@pytest.mark.parametrize("bad, key", [
+    ({"output": {"evry": 1}}, "output.evry"),
+    ({"solver": {"ppe_tol": 1e-8, "bogus": 1}}, "solver.bogus"),
+    ({"wat": 1}, "wat"),
+    ({"walls": {"bottom": {"tipe": "no-slip"}}}, "walls.bottom.tipe"),
+    ({"phase": [{"name": "a", "rho0": 1, "colour": 2}]}, "phase[0].colour"),
+])
+def test_unknown_key_named(bad, key):
+    """An unknown key at any level is an error naming its dotted path."""
+    msg = _err({**BASE, **bad})
+    assert msg.startswith(key) and "unknown key" in msg
+
+
+@pytest.mark.parametrize("bad, key", [
+    ({"dx": -1.0}, "dx"),
+    ({"dx": 5.0}, "dx"),
+    ({"dx": "0.1"}, "dx"),
+    ({"t_end": 0.0}, "t_end"),
+    ({"gravity": [0.0]}, "gravity"),
+    ({"nu": -1.0}, "nu"),
+    ({"domain": {"lower": [0, 0], "upper": [-1, 1]}}, "domain.upper"),
+    ({"walls": {"top": {"type": "sticky"}}}, "walls.top.type"),
+    ({"walls": {"front": {}}}, "walls.front"),
+    ({"walls": {"top": {"velocity": [0.0, 1.0]}}}, "walls.top.velocity"),
+    ({"phase": [{"name": "a", "rho0": 1}, {"name": "a", "rho0": 2, "fill": {"circle": {"center": [0.5, 0.5], "radius": 0.1}}}]}, "phase[1].name"),
+    ({"phase": [{"name": "a", "rho0": -1}]}, "phase[0].rho0"),
+    ({"phase": [{"name": "a", "rho0": 1, "fill": {"circle": {"center": [5, 5], "radius": 0.1}}}]}, "phase[0].fill.circle.center"),
+    ({"phase": [{"name": "a", "rho0": 1, "fill": "everywhere"}]}, "phase[0].fill"),
+    ({"solver": {"ppe_amg": "gmres"}}, "solver.ppe_amg"),
+    ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
+    ({"metrics": ["speed"]}, "metrics[0]"),
+    ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
+    ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),
+])
+def test_bad_values_named(bad, key):
+    """Out-of-range or mistyped values fail with the dotted key first."""
+    msg = _err({**BASE, **bad})
+    assert msg.startswith(key), msg
+
+
+def test_overrides_typed(tmp_path):
+    """--set style overrides are typed by the same loader, fractions included."""
+    p = tmp_path / "c.toml"
+    p.write_text('dx = 0.05\nt_end = 1.0\nnu = 0.01\n')
+    c = load_case(p, ["dx=1/40", "solver.ppe_tol=1e-6", "output.vtk=false"])
+    assert c.dx == 0.025 and c.solver.ppe_tol == 1e-6 and c.output.vtk is False
+    with pytest.raises(CaseError, match="solver.nope"):
+        load_case(p, ["solver.nope=1"])
+
+
+@pytest.mark.parametrize("text", ["", "   \n", "dx = = 1", "\x00\x01\xff\xfe", "[[phase]\nname='a'", "dx = 0.05\ndx = 0.1"])
+def test_malformed_files(tmp_path, text):
+    """Empty, binary and syntactically broken files give one-line CaseErrors naming the file."""
+    p = tmp_path / "bad.toml"
+    p.write_bytes(text.encode("latin-1"))
+    with pytest.raises(CaseError) as e:
+        load_case(p)
+    assert str(p) in str(e.value) and "\n" not in str(e.value)
