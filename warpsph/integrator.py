@@ -3,7 +3,7 @@
     1  r*   = r^n + dt u^n                               (Eq. 11)
     2  neighbours at r* (hash grid -> CSR list)
     3  Theta, rho = m Theta                               (Eq. 26)
-    4  a_s  = CSF surface-tension acceleration            (Eqs. 25-31, only when sigma > 0)
+    4  colour, normals; a_s = CSF acceleration           (Eqs. 25-31; two phases / sigma > 0 only)
     5  u*   = u^n + dt (g + (mu/rho) lap u + a_s)         (Eqs. 12-13)
     6  A p  = b  assembled on the device                  (Eqs. 14-15)
     7  p    = AMG-CG solve on the host
@@ -48,9 +48,9 @@ def step(sim, dt: float, dt_limit: str = "") -> StepReport:
         sim.neighbors.build(sim.state.x, sim.params)  # 2
     with tm("density"):
         update_density(sim)  # 3
-    if sim.surface_tension is not None:
+    if sim.interface is not None:
         with tm("csf"):
-            sim.surface_tension.compute(sim)  # 4
+            sim.interface.compute(sim)  # 4 colour, normals (+ curvature, force when sigma > 0)
     with tm("predict_velocity"):
         predict_velocities(sim)  # 5
     with tm("ppe_assemble"):

@@ -35,7 +35,76 @@ def couette_linf(sim, f) -> dict[str, float]:
     return {"couette_linf": float(err.max() / abs(v)), "couette_l2": float(np.sqrt(np.mean(err**2)) / abs(v))}
 
 
+def _light_phase(case) -> int:
+    return int(np.argmin([ph.rho0 for ph in case.phases]))
+
+
+def bubble(sim, f) -> dict[str, float]:
+    """Hysing et al. (2009) quantities of the lightest phase (the bubble).
+
+    y_c, v_c: bubble-volume averages of y and v_y (particle volumes m / rho0, equal within a phase);
+    circularity: perimeter of the area-equivalent circle / perimeter of the bubble, the bubble's
+    perimeter being the length of the 0.5 contour of the smoothed colour (contourpy, on a grid of
+    spacing dx/2 interpolated linearly from the particles with scipy's griddata).
+    """
+    k = _light_phase(sim.case)
+    sel = (f["tag"] == 0) & (f["phase"] == k)
+    vol = sim.host_mass[sel] / sim.case.phases[k].rho0
+    area = float(vol.sum())
+    yc = float(np.sum(vol * f["x"][sel, 1]) / area)
+    vc = float(np.sum(vol * f["v"][sel, 1]) / area)
+    perim = interface_length(sim, f)
+    circ = 2.0 * np.sqrt(np.pi * area) / perim if perim > 0 else float("nan")
+    return {"y_c": yc, "v_c": vc, "circularity": float(circ), "bubble_area": area}
+
+
+def interface_length(sim, f) -> float:
+    """Total length of the C~ = 0.5 contour [m]."""
+    import contourpy
+    from scipy.interpolate import griddata
+
+    color = f.get("color")
+    if color is None:
+        color = sim.interface.color_host(sim)
+    fl = f["tag"] == 0
+    c = sim.case
+    lo, hi = c.domain.lower, c.domain.upper
+    step = 0.5 * c.dx
+    gx = np.arange(lo[0], hi[0] + 0.5 * step, step)
+    gy = np.arange(lo[1], hi[1] + 0.5 * step, step)
+    X, Y = np.meshgrid(gx, gy)
+    Z = griddata(f["x"][fl], color[fl], (X, Y), method="linear")
+    Z = np.where(np.isnan(Z), 1.0, Z)  # outside the particle hull: the heavy phase (colour 1)
+    lines = contourpy.contour_generator(X, Y, Z).lines(0.5)
+    total = 0.0
+    for ln in lines:
+        seg = np.diff(ln, axis=0)
+        total += float(np.hypot(seg[:, 0], seg[:, 1]).sum())
+    return total
+
+
+def y_tip(sim, f) -> dict[str, float]:
+    """Highest point of the light fluid (Rayleigh-Taylor): max y over its particles [m]."""
+    k = _light_phase(sim.case)
+    sel = (f["tag"] == 0) & (f["phase"] == k)
+    return {"y_tip": float(f["x"][sel, 1].max())}
+
+
+def disorder(sim, f) -> dict[str, float]:
+    """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density."""
+    from scipy.spatial import cKDTree
+
+    fl = f["tag"] == 0
+    x = f["x"][fl]
+    d, _ = cKDTree(x).query(x, k=2)
+    theta = sim.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
+    return {"min_pair_dx": float(d[:, 1].min() / sim.case.dx), "theta_spread": float(theta.std() / theta.mean())}
+
+
 REGISTRY = {
+    "bubble": bubble,
+    "y_tip": y_tip,
+    "disorder": disorder,
     "kinetic_energy": kinetic_energy,
     "v_max": v_max,
     "couette_linf": couette_linf,
@@ -43,7 +112,7 @@ REGISTRY = {
 
 
 def evaluate(sim, names) -> dict[str, float]:
-    f = sim.fields()
+    f = sim.frame_fields()
     out: dict[str, float] = {}
     for name in names:
         fn = REGISTRY.get(name)

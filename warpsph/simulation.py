@@ -22,6 +22,8 @@ from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler
 from .ppe.solve import PressureSolver
 from .state import ParticleState, SphParams, make_state
+from .shifting import Shifting
+from .surface_tension import Interface
 from .timestep import BAD_NONFINITE, TimeStepper
 
 log = logging.getLogger("warpsph")
@@ -84,8 +86,13 @@ class Simulation:
         self.p_host = np.zeros(nf)
         self.stepper = TimeStepper(case, nf, dev)
         self.timer = PhaseTimer(profile)
-        self.surface_tension = None  # set by the two-phase module when sigma > 0
+        self.interface = None  # colour and normals: scenes with two or more phases only
+        if len(case.phases) >= 2:
+            st = case.surface_tension
+            self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01)
         self.shifting = None
+        if case.shifting.enabled:
+            self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor)
         self.t = 0.0
         self.steps = 0
         self.last_report: StepReport | None = None
@@ -118,9 +125,19 @@ class Simulation:
     def frame_fields(self) -> dict[str, np.ndarray]:
         """Fields written to a VTK frame (the phase colour is added by the two-phase module)."""
         f = self.fields()
-        if self.surface_tension is not None:
-            f["color"] = self.surface_tension.color_host(self)
+        if self.interface is not None:
+            self.refresh_diagnostics()
+            f["color"] = self.interface.color_host(self)
         return f
+
+    def refresh_diagnostics(self) -> None:
+        """Neighbours, density and colour at the current positions (for outputs and metrics)."""
+        from .integrator import update_density
+
+        self.neighbors.build(self.state.x, self.params)
+        update_density(self)
+        if self.interface is not None:
+            self.interface.compute_color_only(self)
 
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         s = self.state

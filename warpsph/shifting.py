@@ -1,0 +1,101 @@
+"""Particle shifting after Xu, Stansby & Laurence (2009), their Eq. 35, with the Taylor correction.
+
+    dr_i = C alpha R_i,  alpha = U_max dt,  R_i = sum_j (rbar_i^2 / r_ij^2) r_ij / |r_ij|,
+    rbar_i = (1 / N_i) sum_j |r_ij|
+
+(C = shifting.coefficient, 0.04 as in PySPH's SimpleShift). Wall particles count as neighbours, so
+walls push particles away. The velocity is carried to the shifted position by a first-order
+Taylor expansion, u_i <- u_i + (dr_i . grad) u_i, grad u from fluid neighbours (difference form).
+
+At an interface (|n_i| > eps / h, the reliable-normal test of seed Eq. 30) the component of dr_i
+along the unit normal is scaled by ``shifting.interface_factor`` (default 0: tangential only), so
+shifting does not carry particles across the interface and smear it.
+
+Shifting runs at r^{n+1} with the neighbour list built at r* of the same step: positions move by
+dt (u^{n+1} - u^n) / 2 between the two, far less than the support.
+"""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .kernels import grad_w_quintic
+from .neighbors import pair_vector
+from .projection import wrap_periodic
+from .state import TAG_FLUID, SphParams
+
+
+@wp.kernel
+def compute_shift(
+    x: wp.array(dtype=wp.vec2),
+    v: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    unit_normal: wp.array(dtype=wp.vec2),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    coef_alpha: float,
+    normal_factor: float,
+    dr: wp.array(dtype=wp.vec2),
+    dv: wp.array(dtype=wp.vec2),
+):
+    i = wp.tid()
+    xi = x[i]
+    rsum = float(0.0)
+    cnt = int(0)
+    for k in range(start[i], start[i + 1]):
+        dist = wp.length(pair_vector(xi, x[nbr[k]], prm))
+        if dist > 0.0 and dist < prm.radius:
+            rsum += dist
+            cnt += 1
+    d = wp.vec2(0.0, 0.0)
+    gux = wp.vec2(0.0, 0.0)
+    guy = wp.vec2(0.0, 0.0)
+    if cnt > 0:
+        rbar = rsum / float(cnt)
+        R = wp.vec2(0.0, 0.0)
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            r = pair_vector(xi, x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0 and rr < prm.radius:
+                R += (rbar * rbar / (rr * rr * rr)) * r
+                if tag[j] == TAG_FLUID:
+                    gw = grad_w_quintic(r, rr, prm.h)
+                    du = v[j] - v[i]
+                    gux += (du[0] / theta[j]) * gw
+                    guy += (du[1] / theta[j]) * gw
+        d = coef_alpha * R
+        n = unit_normal[i]
+        if wp.dot(n, n) > 0.0:
+            d = d - (1.0 - normal_factor) * wp.dot(d, n) * n
+    dr[i] = d
+    dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
+
+
+@wp.kernel
+def apply_shift(dr: wp.array(dtype=wp.vec2), dv: wp.array(dtype=wp.vec2), prm: SphParams,
+                x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    x[i] = wrap_periodic(x[i] + dr[i], prm)
+    v[i] = v[i] + dv[i]
+
+
+class Shifting:
+    def __init__(self, sim, coefficient: float, interface_factor: float):
+        n = sim.state.fluid_count
+        self.coefficient = coefficient
+        self.interface_factor = interface_factor
+        self.dr = wp.zeros(n, dtype=wp.vec2, device=sim.device)
+        self.dv = wp.zeros(n, dtype=wp.vec2, device=sim.device)
+        self.no_normal = wp.zeros(n, dtype=wp.vec2, device=sim.device)
+
+    def apply(self, sim, dt: float) -> None:
+        s, nl = sim.state, sim.neighbors
+        unit = sim.interface.unit if sim.interface is not None else self.no_normal
+        coef_alpha = self.coefficient * sim.u_max * dt
+        wp.launch(compute_shift, dim=s.fluid_count,
+                  inputs=[s.x, s.v, sim.theta, s.tag, unit, nl.start, nl.nbr, sim.params, coef_alpha, self.interface_factor],
+                  outputs=[self.dr, self.dv], device=sim.device)
+        wp.launch(apply_shift, dim=s.fluid_count, inputs=[self.dr, self.dv, sim.params], outputs=[s.x, s.v], device=sim.device)

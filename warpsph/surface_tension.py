@@ -1,0 +1,161 @@
+"""Interface colour, normals, curvature and the CSF surface-tension force (Morris 2000; seed Eqs. 18-31).
+
+* colour C = 1 in the heavier phase, 0 in the lighter (Eq. 21);
+* smoothed colour (Eq. 25) by number density, over fluid neighbours only
+  C~_a = sum_b C_b W_ab / sum_b W_ab (walls carry no colour; normalising by the fluid-only sum keeps
+  C~ = 1 against a wall instead of inventing an interface there);
+* normal (Eq. 27) n_a = sum_b V_b (C~_b - C~_a) grad_a W_ab, V_b = 1 / Theta_b;
+* reliable normals (Eq. 30): |n_a| > eps / h (eps = surface_tension.eps_normal; 0.01 in Morris 2000,
+  0.08 in Zainali et al. 2013); the unit normal of an unreliable particle is 0;
+* curvature from reliable normals only (Eq. 29 with Morris' normalisation for the missing
+  neighbours): (div n^)_a = sum_b' V_b (n^_b - n^_a) . grad_a W_ab / sum_b' V_b W_ab, b' reliable;
+* force (Eq. 31) as an acceleration: a_s = -(sigma / rho_a) (div n^)_a n_a, on reliable particles.
+
+The colour and the normal are computed whenever a scene has two or more phases (shifting uses the
+normal to stay tangential at the interface); curvature and force only when sigma > 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import warp as wp
+
+from .kernels import grad_w_quintic, w_quintic
+from .neighbors import pair_vector
+from .state import TAG_FLUID, SphParams
+
+
+@wp.kernel
+def compute_color(
+    x: wp.array(dtype=wp.vec2),
+    color: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    color_s: wp.array(dtype=float),
+):
+    i = wp.tid()
+    w0 = w_quintic(0.0, prm.h)
+    num = color[i] * w0
+    den = w0
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            w = w_quintic(wp.length(pair_vector(x[i], x[j], prm)), prm.h)
+            num += color[j] * w
+            den += w
+    color_s[i] = num / den  # Eq. 25
+
+
+@wp.kernel
+def compute_normal(
+    x: wp.array(dtype=wp.vec2),
+    color_s: wp.array(dtype=float),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    eps: float,
+    normal: wp.array(dtype=wp.vec2),
+    unit: wp.array(dtype=wp.vec2),
+):
+    i = wp.tid()
+    n = wp.vec2(0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            r = pair_vector(x[i], x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0:
+                n += (1.0 / theta[j] * (color_s[j] - color_s[i])) * grad_w_quintic(r, rr, prm.h)  # Eq. 27
+    normal[i] = n
+    ln = wp.length(n)
+    u = wp.vec2(0.0, 0.0)
+    if ln > eps / prm.h:  # Eq. 30
+        u = n / ln
+    unit[i] = u
+
+
+@wp.kernel
+def compute_csf(
+    x: wp.array(dtype=wp.vec2),
+    normal: wp.array(dtype=wp.vec2),
+    unit: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    rho: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    sigma: float,
+    rho_ref: float,
+    curvature: wp.array(dtype=float),
+    accel: wp.array(dtype=wp.vec2),
+):
+    i = wp.tid()
+    ui = unit[i]
+    kappa = float(0.0)
+    a = wp.vec2(0.0, 0.0)
+    if wp.dot(ui, ui) > 0.0:
+        num = float(0.0)
+        den = w_quintic(0.0, prm.h) / theta[i]
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if tag[j] == TAG_FLUID:
+                uj = unit[j]
+                if wp.dot(uj, uj) > 0.0:
+                    r = pair_vector(x[i], x[j], prm)
+                    rr = wp.length(r)
+                    if rr > 0.0:
+                        vj = 1.0 / theta[j]
+                        num += vj * wp.dot(uj - ui, grad_w_quintic(r, rr, prm.h))  # Eq. 29
+                        den += vj * w_quintic(rr, prm.h)
+        div_n = num / den
+        kappa = -div_n  # Eq. 22
+        a = (-sigma / rho_ref * div_n) * normal[i]  # Eq. 31
+    curvature[i] = kappa
+    accel[i] = a
+
+
+class Interface:
+    """Colour, smoothed colour and normals of a scene with two or more phases (+ CSF when sigma > 0)."""
+
+    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01):
+        case = sim.case
+        dev = sim.device
+        nf = sim.state.fluid_count
+        rho0 = np.array([ph.rho0 for ph in case.phases])
+        heavy = int(np.argmax(rho0))
+        phase = sim.state.phase.numpy()
+        color = (phase == heavy).astype(np.float32)
+        color[nf:] = 0.0
+        self.color = wp.array(color, dtype=float, device=dev)
+        n = sim.state.particle_count
+        self.color_s = wp.zeros(n, dtype=float, device=dev)
+        self.normal = wp.zeros(n, dtype=wp.vec2, device=dev)
+        self.unit = wp.zeros(n, dtype=wp.vec2, device=dev)
+        self.curvature = wp.zeros(n, dtype=float, device=dev)
+        self.sigma = float(sigma)
+        self.rho_ref = float(0.5 * (rho0.max() + rho0.min()))
+        self.eps = float(eps)
+
+    def compute(self, sim) -> None:
+        s, nl, prm, dev = sim.state, sim.neighbors, sim.params, sim.device
+        nf = s.fluid_count
+        wp.launch(compute_color, dim=nf, inputs=[s.x, self.color, s.tag, nl.start, nl.nbr, prm], outputs=[self.color_s], device=dev)
+        wp.launch(compute_normal, dim=nf, inputs=[s.x, self.color_s, sim.theta, s.tag, nl.start, nl.nbr, prm, self.eps],
+                  outputs=[self.normal, self.unit], device=dev)
+        if self.sigma > 0.0:
+            wp.launch(compute_csf, dim=nf,
+                      inputs=[s.x, self.normal, self.unit, sim.theta, s.rho, s.tag, nl.start, nl.nbr, prm, self.sigma, self.rho_ref],
+                      outputs=[self.curvature, sim.accel_extra], device=dev)
+
+    def compute_color_only(self, sim) -> None:
+        s, nl, prm, dev = sim.state, sim.neighbors, sim.params, sim.device
+        wp.launch(compute_color, dim=s.fluid_count, inputs=[s.x, self.color, s.tag, nl.start, nl.nbr, prm],
+                  outputs=[self.color_s], device=dev)
+
+    def color_host(self, sim) -> np.ndarray:
+        return self.color_s.numpy().astype(np.float64)
