@@ -4,7 +4,6 @@ import pytest
 import warp as wp
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-wp.config.quiet = True
 wp.init()
 
 DEVICES = ["cpu"] + (["cuda:0"] if wp.get_cuda_device_count() > 0 else [])

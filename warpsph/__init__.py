@@ -7,7 +7,7 @@ import os as _os
 import warp as _wp
 
 if not _os.environ.get("WARPSPH_WARP_VERBOSE"):
-    _wp.config.quiet = True  # Warp's banner and per-module compile lines; set WARPSPH_WARP_VERBOSE=1 to see them
+    _wp.config.log_level = _wp.LOG_WARNING  # Warp's banner and per-module compile lines; WARPSPH_WARP_VERBOSE=1 shows them
 
 from .config import Case, CaseError  # noqa: E402
 from .simulation import Simulation, SimulationError, load_case  # noqa: E402

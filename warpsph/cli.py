@@ -100,7 +100,6 @@ def cmd_run(args) -> int:
         writer.check_folder()
         import warp as wp
 
-        wp.config.quiet = True
         sim = Simulation(case, device=args.device)
     except (OutputError, CaseError, ValueError) as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
@@ -137,7 +136,6 @@ def cmd_info(args) -> int:
 
     from . import __version__
 
-    wp.config.quiet = True
     wp.init()
     print(f"warpsph {__version__}")
     print(f"warp    {wp.__version__}")

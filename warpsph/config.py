@@ -116,6 +116,7 @@ class SurfaceTension:
 
     sigma: float = 0.0  # surface tension coefficient [N/m]
     eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
+    force: str = "balanced"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean) or "seed" (Eq. 31, 1/rho_a)
 
 
 @dataclass(frozen=True)
@@ -139,6 +140,7 @@ class Solver:
     capillary: float = 0.25  # dt <= capillary * sqrt(rho_mean h^3 / (2 pi sigma))
     dt_max: float = math.inf  # upper bound on dt [s]
     dt_min: float = 1e-12  # a step below this is a collapse and stops the run [s]
+    viscous: str = "morris"  # Eq. 13 as Morris' u_ab (r.gradW) form, or "cleary": (u_ab.r) gradW, xi = 4
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
@@ -317,6 +319,8 @@ def validate(case: Case) -> Case:
         _fail("solver.ppe_tol", f"must be below 1, got {s.ppe_tol:g}")
     if s.ppe_maxiter < 1:
         _fail("solver.ppe_maxiter", f"must be >= 1, got {s.ppe_maxiter}")
+    if s.viscous not in ("morris", "cleary"):
+        _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
     if s.ppe_amg not in PPE_SOLVERS:
         _fail("solver.ppe_amg", f"must be one of {', '.join(PPE_SOLVERS)}, got {s.ppe_amg!r}")
     if s.ppe_rebuild_factor < 1.0:
@@ -364,6 +368,8 @@ def validate(case: Case) -> Case:
     if case.surface_tension is not None:
         _non_negative("surface_tension.sigma", case.surface_tension.sigma)
         _positive("surface_tension.eps_normal", case.surface_tension.eps_normal)
+        if case.surface_tension.force not in ("balanced", "mean", "seed"):
+            _fail("surface_tension.force", f'must be "balanced", "mean" or "seed", got {case.surface_tension.force!r}')
         if len(case.phases) < 2 and case.surface_tension.sigma > 0:
             _fail("surface_tension", "needs at least two phases (an interface)")
     _non_negative("shifting.coefficient", case.shifting.coefficient)

@@ -89,7 +89,8 @@ class Simulation:
         self.interface = None  # colour and normals: scenes with two or more phases only
         if len(case.phases) >= 2:
             st = case.surface_tension
-            self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01)
+            self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01,
+                                       force=st.force if st else "balanced")
         self.shifting = None
         if case.shifting.enabled:
             self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor)

@@ -9,7 +9,17 @@
   0.08 in Zainali et al. 2013); the unit normal of an unreliable particle is 0;
 * curvature from reliable normals only (Eq. 29 with Morris' normalisation for the missing
   neighbours): (div n^)_a = sum_b' V_b (n^_b - n^_a) . grad_a W_ab / sum_b' V_b W_ab, b' reliable;
-* force (Eq. 31) as an acceleration: a_s = -(sigma / rho_a) (div n^)_a n_a, on reliable particles.
+* force (Eq. 31) as an acceleration, on particles with a reliable normal:
+  - ``force = "seed"``: a_s = sigma kappa_a n_a / rho_a, Eq. 31 as printed;
+  - ``force = "mean"``: a_s = sigma kappa_a n_a / rho_mean, rho_mean the mean of the two phases' rest
+    densities (Brackbill et al. 1992's density scaling: the force density is shared by the two sides
+    in proportion to their density);
+  - ``force = "balanced"`` (default): a_s = sigma kappa_a sum_b V_b 2/(rho_a + rho_b) (C~_b - C~_a) grad_a W_ab,
+    i.e. Eq. 31 with 1/rho taken over the pair exactly as in the pressure gradient (projection.py),
+    so a Laplace pressure p = sigma kappa C~ balances it term by term (the "balanced-force" idea of
+    Francois et al. 2006). For equal densities the two forms are identical. With Eq. 31 as printed a
+    static 1:10 bubble's pressure jump doubled within 30 steps and spurious currents reached
+    0.25 m/s (docs/validation.md); the balanced form holds the jump.
 
 The colour and the normal are computed whenever a scene has two or more phases (shifting uses the
 normal to stay tangential at the interface); curvature and force only when sigma > 0.
@@ -79,25 +89,20 @@ def compute_normal(
 
 
 @wp.kernel
-def compute_csf(
+def compute_curvature(
     x: wp.array(dtype=wp.vec2),
-    normal: wp.array(dtype=wp.vec2),
     unit: wp.array(dtype=wp.vec2),
     theta: wp.array(dtype=float),
-    rho: wp.array(dtype=float),
     tag: wp.array(dtype=wp.int32),
     start: wp.array(dtype=wp.int32),
     nbr: wp.array(dtype=wp.int32),
     prm: SphParams,
-    sigma: float,
-    rho_ref: float,
     curvature: wp.array(dtype=float),
-    accel: wp.array(dtype=wp.vec2),
 ):
+    """kappa = -div n^ from reliable normals only (Eqs. 22, 29; Morris' normalisation); 0 elsewhere."""
     i = wp.tid()
     ui = unit[i]
     kappa = float(0.0)
-    a = wp.vec2(0.0, 0.0)
     if wp.dot(ui, ui) > 0.0:
         num = float(0.0)
         den = w_quintic(0.0, prm.h) / theta[i]
@@ -112,17 +117,53 @@ def compute_csf(
                         vj = 1.0 / theta[j]
                         num += vj * wp.dot(uj - ui, grad_w_quintic(r, rr, prm.h))  # Eq. 29
                         den += vj * w_quintic(rr, prm.h)
-        div_n = num / den
-        kappa = -div_n  # Eq. 22
-        a = (-sigma / rho_ref * div_n) * normal[i]  # Eq. 31
+        kappa = -num / den  # Eq. 22
     curvature[i] = kappa
+
+
+@wp.kernel
+def compute_csf_force(
+    x: wp.array(dtype=wp.vec2),
+    color_s: wp.array(dtype=float),
+    normal: wp.array(dtype=wp.vec2),
+    curvature: wp.array(dtype=float),
+    theta: wp.array(dtype=float),
+    rho: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    sigma: float,
+    mode: int,
+    rho_mean: float,
+    accel: wp.array(dtype=wp.vec2),
+):
+    """a_s = sigma kappa n / rho (Eq. 31), n weighted by the pressure gradient's pair density when balanced."""
+    i = wp.tid()
+    kappa = curvature[i]
+    a = wp.vec2(0.0, 0.0)
+    if kappa != 0.0:
+        if mode == 1:
+            g = wp.vec2(0.0, 0.0)
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                if tag[j] == TAG_FLUID:
+                    r = pair_vector(x[i], x[j], prm)
+                    rr = wp.length(r)
+                    if rr > 0.0:
+                        g += (1.0 / theta[j] * 2.0 / (rho[i] + rho[j]) * (color_s[j] - color_s[i])) * grad_w_quintic(r, rr, prm.h)
+            a = (sigma * kappa) * g
+        elif mode == 2:
+            a = (sigma * kappa / rho_mean) * normal[i]  # density-scaled CSF (Brackbill et al. 1992)
+        else:
+            a = (sigma * kappa / rho[i]) * normal[i]  # Eq. 31 as printed
     accel[i] = a
 
 
 class Interface:
     """Colour, smoothed colour and normals of a scene with two or more phases (+ CSF when sigma > 0)."""
 
-    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01):
+    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "balanced"):
         case = sim.case
         dev = sim.device
         nf = sim.state.fluid_count
@@ -138,7 +179,8 @@ class Interface:
         self.unit = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.curvature = wp.zeros(n, dtype=float, device=dev)
         self.sigma = float(sigma)
-        self.rho_ref = float(0.5 * (rho0.max() + rho0.min()))
+        self.mode = {"seed": 0, "balanced": 1, "mean": 2}[force]
+        self.rho_mean = float(0.5 * (rho0.max() + rho0.min()))
         self.eps = float(eps)
 
     def compute(self, sim) -> None:
@@ -148,9 +190,12 @@ class Interface:
         wp.launch(compute_normal, dim=nf, inputs=[s.x, self.color_s, sim.theta, s.tag, nl.start, nl.nbr, prm, self.eps],
                   outputs=[self.normal, self.unit], device=dev)
         if self.sigma > 0.0:
-            wp.launch(compute_csf, dim=nf,
-                      inputs=[s.x, self.normal, self.unit, sim.theta, s.rho, s.tag, nl.start, nl.nbr, prm, self.sigma, self.rho_ref],
-                      outputs=[self.curvature, sim.accel_extra], device=dev)
+            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, sim.theta, s.tag, nl.start, nl.nbr, prm],
+                      outputs=[self.curvature], device=dev)
+            wp.launch(compute_csf_force, dim=nf,
+                      inputs=[s.x, self.color_s, self.normal, self.curvature, sim.theta, s.rho, s.tag, nl.start, nl.nbr, prm,
+                              self.sigma, self.mode, self.rho_mean],
+                      outputs=[sim.accel_extra], device=dev)
 
     def compute_color_only(self, sim) -> None:
         s, nl, prm, dev = sim.state, sim.neighbors, sim.params, sim.device

@@ -4,7 +4,10 @@ The viscous term is Cleary's form of Morris' operator, seed Eq. 13:
 (mu/rho lap u)_a = sum_b m_b / (rho_a rho_b) * 4 mu_a mu_b / (mu_a + mu_b)
                    * (u_ab . ...) r_ab . grad_a W_ab / (|r_ab|^2 + eta^2),
 with the harmonic mean of mu across phases and eta^2 = solver.eta2_factor * h^2 (default 0.01 h^2).
-A wall neighbour b has the volume of a lattice cell, the density and viscosity of particle a, and
+``solver.viscous = "morris"`` (default) reads "u_ab r_ab ... grad W" as u_ab (r_ab . grad W) (Morris
+et al. 1997); ``"cleary"`` reads it as (u_ab . r_ab) grad W with Cleary's factor xi = d + 2 = 4 in 2D
+(a central pair force, which conserves angular momentum as the seed says; for a divergence-free
+field both reduce to (mu/rho) lap u). A wall neighbour b has the volume of a lattice cell, the density and viscosity of particle a, and
 Morris' extrapolated velocity (boundaries.py).
 """
 
@@ -43,6 +46,7 @@ def predict_velocity(
     nbr: wp.array(dtype=wp.int32),
     prm: SphParams,
     dt: wp.array(dtype=float),
+    central: int,
     v_star: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
@@ -56,10 +60,18 @@ def predict_velocity(
         r = pair_vector(xi, x[j], prm)
         rr = wp.length(r)
         if rr > 0.0:
-            f = wp.dot(r, grad_w_quintic(r, rr, prm.h)) / (rr * rr + prm.eta2)
+            gw = grad_w_quintic(r, rr, prm.h)
+            vab = wp.vec2(0.0, 0.0)
+            coef = float(0.0)
             if tag[j] == TAG_FLUID:
-                acc += (m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], f)) * (vi - v[j])
+                vab = vi - v[j]
+                coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0)
             else:
                 vab = wall_relative_velocity(vi, r, tag[j], n_wall[j], d_wall[j], v_wall[j], prm)
-                acc += (prm.wall_volume / rho_i * 2.0 * mu_i * f) * vab
+                coef = prm.wall_volume / rho_i * 2.0 * mu_i
+            if central != 0:
+                # Cleary (1998): (u_ab . r_ab) grad W, xi = d + 2 = 4 in 2D; a central force
+                acc += (4.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
+            else:
+                acc += (coef * wp.dot(r, gw) / (rr * rr + prm.eta2)) * vab
     v_star[i] = vi + dt[0] * (prm.gravity + acc + accel_extra[i])

@@ -18,6 +18,7 @@ its volume-weighted mean is zero (gauge ``mean``).
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 
@@ -27,6 +28,8 @@ import scipy.sparse as sp
 from pyamg.relaxation.smoothing import rebuild_smoother
 
 from .assemble import PPESystem
+
+log = logging.getLogger("warpsph")
 
 
 @dataclass
@@ -88,20 +91,33 @@ class PressureSolver:
         else:
             self._refresh(A)
         t1 = time.perf_counter()
-        residuals: list[float] = []
-        M = self.ml.aspreconditioner(cycle="V")
-        p, info = pyamg.krylov.cg(A, b, x0=x0, tol=self.tol, maxiter=self.maxiter, M=M, residuals=residuals, criteria="rr")
+        p, iterations, res, ok = self._cg(A, b, x0)
+        if not ok and not rebuilt:
+            # a stale hierarchy can stall CG (seen as a breakdown a few iterations in): rebuild, retry once
+            log.debug("PPE: CG stalled with the reused hierarchy (residual %.3g); rebuilding", res)
+            t_r = time.perf_counter()
+            self._build(A)
+            t1 += time.perf_counter() - t_r
+            rebuilt = True
+            p, more, res, ok = self._cg(A, b, x0)
+            iterations += more
         t2 = time.perf_counter()
-        iterations = max(len(residuals) - 1, 0)
-        bnorm = float(np.linalg.norm(b)) or 1.0
-        res = float(np.linalg.norm(b - A @ p)) / bnorm
         p = p - np.dot(vol, p) / vol.sum()
         self.steps_since_build += 1
         self.last_iterations = iterations
         if self.fresh_iterations is None:
             self.fresh_iterations = iterations
-        converged = bool(np.isfinite(res) and (info == 0 or res <= self.tol))
-        return p, SolveReport(iterations, res, converged, rebuilt, t1 - t0, t2 - t1)
+        return p, SolveReport(iterations, res, ok, rebuilt, t1 - t0, t2 - t1)
+
+    def _cg(self, A, b, x0):
+        residuals: list[float] = []
+        M = self.ml.aspreconditioner(cycle="V")
+        p, info = pyamg.krylov.cg(A, b, x0=x0, tol=self.tol, maxiter=self.maxiter, M=M, residuals=residuals, criteria="rr")
+        iterations = max(len(residuals) - 1, 0)
+        bnorm = float(np.linalg.norm(b)) or 1.0
+        res = float(np.linalg.norm(b - A @ p)) / bnorm
+        ok = bool(np.isfinite(res) and (info == 0 or res <= self.tol))
+        return p, iterations, res, ok
 
 
 def csr_from_system(system: PPESystem) -> tuple[sp.csr_matrix, np.ndarray]:

@@ -1,0 +1,92 @@
+"""Two-phase pieces: CSF curvature of a circle, a flat interface, shifting, and a short rising bubble."""
+
+import numpy as np
+import pytest
+
+from helpers import box_case
+from warpsph.integrator import update_density
+from warpsph.simulation import Simulation
+
+
+def _two_phase(fill, sigma=1.0, dx=0.01, **over):
+    return box_case(
+        dx=dx, nu=None, surface_tension={"sigma": sigma},
+        phase=[{"name": "heavy", "rho0": 1000.0, "mu": 1.0, "fill": "remaining"},
+               {"name": "light", "rho0": 100.0, "mu": 0.1, "fill": fill}], **over)
+
+
+def _interface(sim):
+    sim.neighbors.build(sim.state.x, sim.params)
+    update_density(sim)
+    sim.interface.compute(sim)
+    nf = sim.state.fluid_count
+    return (sim.interface.curvature.numpy()[:nf].astype(float), sim.accel_extra.numpy()[:nf].astype(float),
+            np.linalg.norm(sim.interface.unit.numpy()[:nf], axis=1) > 0)
+
+
+def test_circle_curvature(device):
+    """A circle of radius R = 0.2 resolved by R/dx = 20: reliable-normal curvature averages -1/R within 3 %.
+
+    Measured: -4.93 at R/dx = 20 (1.4 % low); the scatter is the lattice staircase.
+    """
+    R = 0.2
+    sim = Simulation(_two_phase({"circle": {"center": [0.5, 0.5], "radius": R}}), device)
+    kappa, acc, rel = _interface(sim)
+    assert rel.sum() > 50
+    assert abs(np.mean(kappa[rel]) * R + 1.0) < 0.03
+    # the force points into the light circle and sums to ~zero
+    m = sim.state.m.numpy()[: sim.state.fluid_count].astype(float)
+    net = np.abs((m[:, None] * acc).sum(0)).max()
+    assert net < 1e-3 * np.abs(m[:, None] * acc).sum()
+
+
+def test_flat_interface_no_force(device):
+    """A flat horizontal interface has zero curvature and no surface-tension force (to round-off)."""
+    sim = Simulation(_two_phase({"box": {"lower": [0.0, 0.0], "upper": [1.0, 0.5]}}), device)
+    kappa, acc, rel = _interface(sim)
+    assert rel.sum() > 50
+    assert np.abs(kappa).max() < 1e-3
+    assert np.abs(acc).max() < 1e-3 * 1.0 / 0.01  # sigma / dx scale
+
+
+def test_no_csf_without_sigma(device):
+    """With sigma = 0 (or no [surface_tension]) the CSF kernels do not run: the extra acceleration stays 0."""
+    sim = Simulation(_two_phase({"circle": {"center": [0.5, 0.5], "radius": 0.2}}, sigma=0.0, dx=0.02), device)
+    sim.advance_to(0.002)
+    assert np.all(sim.accel_extra.numpy() == 0.0)
+    one = Simulation(box_case(dx=0.05), device)
+    assert one.interface is None
+
+
+def test_shifting_conserves_mass_and_keeps_interface(device):
+    """Shifting keeps every particle's mass and phase and moves interface particles < 0.05 dx normal to it per step."""
+    sim = Simulation(_two_phase({"box": {"lower": [0.0, 0.0], "upper": [1.0, 0.5]}}, dx=0.02, gravity=[0.0, -1.0]), device)
+    rng = np.random.default_rng(0)
+    nf = sim.state.fluid_count
+    x = sim.state.x.numpy()
+    x[:nf] += rng.uniform(-0.15, 0.15, (nf, 2)) * 0.02
+    sim.state.x.assign(x)
+    sim.u_max = 0.1
+    m0 = sim.state.m.numpy().copy()
+    sim.advance_to(0.005)
+    _, _, rel = _interface(sim)
+    x0 = sim.state.x.numpy()[:nf].copy()
+    sim.shifting.apply(sim, 0.005)
+    dr = sim.state.x.numpy()[:nf] - x0
+    assert np.array_equal(sim.state.m.numpy(), m0)
+    assert np.abs(dr[rel, 1]).max() < 0.05 * 0.02
+
+
+def test_short_bubble_rises(device):
+    """A coarse Hysing-TC1-like bubble stays finite and rises for 0.1 s."""
+    from warpsph.config import load_case
+    from pathlib import Path
+
+    case = load_case(Path(__file__).resolve().parents[1] / "cases" / "bubble_hysing_tc1.toml", ["dx=0.05", "t_end=0.1"])
+    sim = Simulation(case, device)
+    y0 = sim.metrics()["y_c"]
+    sim.advance_to(0.1)
+    m = sim.metrics()
+    f = sim.fields()
+    assert all(np.all(np.isfinite(f[k])) for k in ("x", "v", "p"))
+    assert m["y_c"] > y0 and m["v_c"] > 0

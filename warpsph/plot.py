@@ -1,0 +1,198 @@
+"""Metric curves of a run against the reference data shipped in warpsph/data (matplotlib, Agg).
+
+* bubble runs: y_c, v_c and circularity over the MooNMD series (Hysing case 1 or 2, chosen by the
+  density ratio), and the final interface over the MooNMD shape at t = 3;
+* Rayleigh-Taylor: y_tip over the Layzer-model curve;
+* Couette: u_x(y) profiles at the output times over the exact series.
+Figures go to RUN/plots/*.png.
+"""
+
+from __future__ import annotations
+
+import csv
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+
+class PlotError(RuntimeError):
+    """The run folder cannot be plotted (one-line message)."""
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def read_metrics(run_dir: Path) -> dict[str, np.ndarray]:
+    path = Path(run_dir) / "metrics.csv"
+    if not path.is_file():
+        raise PlotError(f"{run_dir}: no metrics.csv")
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise PlotError(f"{path}: has no rows")
+    return {k: np.array([float(r[k]) if r[k] not in ("", None) else np.nan for r in rows]) for k in rows[0]}
+
+
+def read_resolved(run_dir: Path) -> dict:
+    try:
+        return tomllib.loads((Path(run_dir) / "resolved.toml").read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise PlotError(f"{run_dir}: cannot read resolved.toml ({e})") from None
+
+
+def hysing_case_of(resolved: dict) -> int:
+    rho = sorted(ph["rho0"] for ph in resolved.get("phase", []))
+    return 2 if len(rho) >= 2 and rho[-1] / rho[0] > 100 else 1
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    return path
+
+
+def plot_bubble(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
+    from .reference import hysing_series
+
+    plt = _mpl()
+    case = hysing_case_of(resolved)
+    ref = hysing_series(case)
+    label = f"warpsph dx = {resolved['dx']:.4g}"
+    out = []
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
+        ax.plot(ref["t"], ref[key], "k-", lw=1.5, label=f"MooNMD (Hysing case {case})")
+        ax.plot(m["t"], m[key], "o-", ms=3, label=label)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle(f"{resolved.get('name', '')}: rising bubble against the benchmark")
+    out.append(_save(fig, Path(run_dir) / "plots" / "bubble_metrics.png"))
+    plt.close(fig)
+    shape = _final_interface(run_dir, resolved)
+    if shape is not None:
+        from .reference import hysing_shape
+
+        fig, ax = plt.subplots(figsize=(5, 6))
+        ref_pts = hysing_shape(case)
+        ax.plot(ref_pts[:, 0], ref_pts[:, 1], "k.", ms=1.5, label="MooNMD t = 3")
+        ax.plot(1.0 - ref_pts[:, 0], ref_pts[:, 1], "k.", ms=1.5)
+        for k, ln in enumerate(shape[1]):
+            ax.plot(ln[:, 0], ln[:, 1], "r-", lw=1.2, label=f"warpsph t = {shape[0]:.3g}" if k == 0 else None)
+        ax.set_aspect("equal")
+        ax.set_xlim(0, 1)
+        ax.legend()
+        ax.set_title("bubble shape")
+        out.append(_save(fig, Path(run_dir) / "plots" / "bubble_shape.png"))
+        plt.close(fig)
+    return out
+
+
+def _final_interface(run_dir: Path, resolved: dict):
+    from .io.vtk import have_pyvista, read_pvd
+    from .render import interface_lines
+
+    pvd = Path(run_dir) / "run.pvd"
+    if not pvd.is_file() or not have_pyvista():
+        return None
+    import pyvista as pv
+
+    t, name = read_pvd(pvd)[-1]
+    mesh = pv.read(str(Path(run_dir) / name))
+    if "color" not in mesh.point_data:
+        return None
+    tag = np.asarray(mesh.point_data["tag"])
+    x = np.asarray(mesh.points)[tag == 0, :2]
+    col = np.asarray(mesh.point_data["color"])[tag == 0]
+    return t, interface_lines(x, col, resolved["domain"]["lower"], resolved["domain"]["upper"], 0.5 * resolved["dx"])
+
+
+def plot_rt(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
+    from .reference import layzer_tip
+
+    plt = _mpl()
+    ref = layzer_tip()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(ref["t"], ref["y_tip"], "k-", label="Layzer-type model (inviscid, derived)")
+    ax.plot(m["t"], m["y_tip"], "o-", ms=3, label=f"warpsph dx = {resolved['dx']:.4g}")
+    ax.set_xlabel("t* = t sqrt(g/H)")
+    ax.set_ylabel("highest point of the light fluid [m]")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    out = [_save(fig, Path(run_dir) / "plots" / "rt_tip.png")]
+    plt.close(fig)
+    return out
+
+
+def plot_couette(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
+    from .analytic import couette_antisymmetric
+    from .io.vtk import have_pyvista, read_pvd
+
+    pvd = Path(run_dir) / "run.pvd"
+    if not pvd.is_file() or not have_pyvista():
+        return []
+    import pyvista as pv
+
+    plt = _mpl()
+    frames = read_pvd(pvd)
+    lo, hi = resolved["domain"]["lower"][1], resolved["domain"]["upper"][1]
+    v = resolved["walls"]["top"]["velocity"][0]
+    nu = resolved["nu"] if "nu" in resolved else resolved["phase"][0]["mu"] / resolved["phase"][0]["rho0"]
+    fig, ax = plt.subplots(figsize=(6, 5))
+    yy = np.linspace(lo, hi, 200)
+    pick = frames[1:: max(1, (len(frames) - 1) // 5)] + ([frames[-1]] if len(frames) > 1 else [])
+    seen = set()
+    for k, (t, name) in enumerate(pick):
+        if t in seen:
+            continue
+        seen.add(t)
+        mesh = pv.read(str(Path(run_dir) / name))
+        tag = np.asarray(mesh.point_data["tag"])
+        y = np.asarray(mesh.points)[tag == 0, 1]
+        u = np.asarray(mesh.point_data["v"])[tag == 0, 0]
+        line = ax.plot(couette_antisymmetric(yy, t, v, nu, hi - lo, lo), yy, "-", lw=1)[0]
+        ax.plot(u[::7], y[::7], "o", ms=2.5, color=line.get_color(), label=f"t = {t:.3g} s")
+    ax.set_xlabel("u_x [m/s]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("start-up Couette: particles (dots) and exact series (lines)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    out = [_save(fig, Path(run_dir) / "plots" / "couette_profiles.png")]
+    plt.close(fig)
+    if "couette_linf" in m:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.semilogy(m["t"][1:], 100 * m["couette_linf"][1:], "o-")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("L-inf |u_x - U| / V [%]")
+        ax.grid(alpha=0.3)
+        out.append(_save(fig, Path(run_dir) / "plots" / "couette_error.png"))
+        plt.close(fig)
+    return out
+
+
+def plot_run(run_dir: Path) -> list[Path]:
+    run_dir = Path(run_dir)
+    if (run_dir / "sweep.csv").is_file():
+        from .sweep import plot_sweep
+
+        return plot_sweep(run_dir)
+    m = read_metrics(run_dir)
+    resolved = read_resolved(run_dir)
+    out: list[Path] = []
+    if "y_c" in m:
+        out += plot_bubble(run_dir, m, resolved)
+    if "y_tip" in m:
+        out += plot_rt(run_dir, m, resolved)
+    if "couette_linf" in m:
+        out += plot_couette(run_dir, m, resolved)
+    if not out:
+        raise PlotError(f"{run_dir}: no metric with reference data (bubble, y_tip, couette_linf) to plot")
+    return out

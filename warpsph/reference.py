@@ -1,0 +1,69 @@
+"""Reference data (shipped in warpsph/data) and the headline errors of a run against them."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+
+# Hysing et al. (2009), TP2D finest grid (shared/reference/README.md Section 1.2)
+HYSING_TC1 = {"y_c_3": 1.0813, "v_max": 0.2417, "t_v_max": 0.9213, "c_min": 0.9013, "t_c_min": 1.9041}
+HYSING_TC2 = {"y_c_3": 1.1380, "v_max1": 0.2524, "t_v_max1": 0.7332, "v_max2": 0.2434, "t_v_max2": 2.0705}
+
+
+def data_path(name: str):
+    return resources.files("warpsph.data").joinpath(name)
+
+
+def load_csv(name: str) -> tuple[list[str], np.ndarray]:
+    with data_path(name).open() as f:
+        lines = [ln for ln in f if not ln.startswith("#")]
+    header = lines[0].strip().split(",")
+    return header, np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+
+
+def hysing_series(case: int = 1) -> dict[str, np.ndarray]:
+    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4_timeseries.csv")
+    return {"t": d[:, 0], "circularity": d[:, 1], "y_c": d[:, 2], "v_c": d[:, 3]}
+
+
+def hysing_shape(case: int = 1) -> np.ndarray:
+    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4s_shape_t3.csv")
+    return d
+
+
+def layzer_tip() -> dict[str, np.ndarray]:
+    _, d = load_csv("rti_layzer_model_tip_height.csv")
+    return {"t": d[:, 0], "y_tip": d[:, 1]}
+
+
+def _peak(t, y, fn=np.argmax):
+    """Extremum of a sampled series refined by a parabola through the three samples around it."""
+    i = int(fn(y))
+    if 0 < i < len(y) - 1:
+        t0, t1, t2 = t[i - 1 : i + 2]
+        y0, y1, y2 = y[i - 1 : i + 2]
+        den = (t0 - t1) * (t0 - t2) * (t1 - t2)
+        if den != 0:
+            a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / den
+            b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / den
+            if a != 0:
+                tv = -b / (2 * a)
+                if t0 <= tv <= t2:
+                    c = y1 - a * t1**2 - b * t1
+                    return float(tv), float(a * tv**2 + b * tv + c)
+    return float(t[i]), float(y[i])
+
+
+def bubble_summary(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndarray, t_end: float = 3.0) -> dict[str, float]:
+    """y_c(3), v_c,max and its time, c_min and its time from metric series."""
+    out = {"y_c_3": float(np.interp(t_end, t, y_c))}
+    out["t_v_max"], out["v_max"] = _peak(t, v_c)
+    ok = np.isfinite(circ)
+    out["t_c_min"], out["c_min"] = _peak(t[ok], circ[ok], np.argmin)
+    return out
+
+
+def bubble_errors(summary: dict[str, float], ref: dict[str, float] = HYSING_TC1) -> dict[str, float]:
+    """Relative errors (signed) of y_c(3), v_max and c_min against TP2D."""
+    return {f"err_{k}": (summary[k] - ref[k]) / ref[k] for k in ("y_c_3", "v_max", "c_min") if k in ref and k in summary}

@@ -1,0 +1,143 @@
+"""Off-screen PNG images of a run's VTK frames (pyvista; no display needed).
+
+Particles are coloured by phase (or any point field), the interface is drawn as the 0.5 contour of
+the smoothed colour, the time sits in a corner, a colour bar explains the colours and the camera
+fits the domain and stays fixed. One PNG per frame under ``RUN/png/``; an animated GIF as well
+when imageio is installed.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+class RenderError(RuntimeError):
+    """The run folder cannot be rendered (one-line message)."""
+
+
+def _pyvista():
+    try:
+        import pyvista as pv
+        import vtk
+    except Exception as e:  # pragma: no cover - depends on the machine
+        raise RenderError(f"pyvista is not available ({e}); install warpsph with its dependencies") from None
+    # VTK tries an X display first and falls back to off-screen EGL; keep its warning off the console
+    vtk.vtkLogger.SetStderrVerbosity(vtk.vtkLogger.VERBOSITY_OFF)
+    pv.OFF_SCREEN = True
+    return pv
+
+
+def interface_lines(x: np.ndarray, color: np.ndarray, lower, upper, spacing: float) -> list[np.ndarray]:
+    """Polylines of the smoothed colour's 0.5 contour (scipy griddata + contourpy)."""
+    import contourpy
+    from scipy.interpolate import griddata
+
+    gx = np.arange(lower[0], upper[0] + 0.5 * spacing, spacing)
+    gy = np.arange(lower[1], upper[1] + 0.5 * spacing, spacing)
+    X, Y = np.meshgrid(gx, gy)
+    Z = griddata(x, color, (X, Y), method="linear")
+    Z = np.where(np.isnan(Z), 1.0, Z)
+    return contourpy.contour_generator(X, Y, Z).lines(0.5)
+
+
+def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | None = None, size=(900, None)) -> Path:
+    pv = _pyvista()
+    mesh = pv.read(str(vtp))
+    lo = resolved["domain"]["lower"]
+    hi = resolved["domain"]["upper"]
+    dx = resolved["dx"]
+    nphase = len(resolved.get("phase", []))
+    if field is None:
+        field = "phase" if nphase >= 2 else "v"
+    if field not in mesh.point_data:
+        raise RenderError(f"--field {field}: not in the frame (has {', '.join(mesh.point_data.keys())})")
+    scalars = np.asarray(mesh.point_data[field])
+    title = field
+    if scalars.ndim == 2:
+        scalars = np.linalg.norm(scalars, axis=1)
+        title = f"|{field}|"
+    tag = np.asarray(mesh.point_data["tag"])
+    fluid = mesh.extract_points(np.nonzero(tag == 0)[0], adjacent_cells=False)
+    walls = mesh.extract_points(np.nonzero(tag != 0)[0], adjacent_cells=False) if np.any(tag != 0) else None
+    w = size[0]
+    aspect = (hi[1] - lo[1] + 8 * dx) / (hi[0] - lo[0] + 8 * dx)
+    hgt = size[1] or int(min(1600, max(400, w * aspect * 0.9 + 60)))
+    p = pv.Plotter(off_screen=True, window_size=(int(w * 0.9 / max(aspect, 1.0) + 260) if aspect > 1 else w, hgt))
+    p.set_background("white")
+    pts_px = max(2.0, 0.8 * hgt / ((hi[1] - lo[1]) / dx + 8))
+    cmap = "coolwarm" if field == "phase" else "viridis"
+    kw = dict(scalars=scalars[tag == 0], cmap=cmap, point_size=pts_px, render_points_as_spheres=False,
+              scalar_bar_args={"title": title, "color": "black", "vertical": True, "position_x": 0.85, "position_y": 0.2, "height": 0.6})
+    if field == "phase":
+        kw["clim"] = [0, max(nphase - 1, 1)]
+        kw["n_colors"] = max(nphase, 2)
+    p.add_points(fluid.points, **kw)
+    if walls is not None and walls.n_points:
+        p.add_points(walls.points, color="gray", point_size=pts_px, render_points_as_spheres=False)
+    if "color" in mesh.point_data and nphase >= 2:
+        col = np.asarray(mesh.point_data["color"])[tag == 0]
+        for ln in interface_lines(np.asarray(fluid.points)[:, :2], col, lo, hi, 0.5 * dx):
+            if len(ln) >= 2:
+                pts = np.column_stack([ln, np.full(len(ln), 0.01)])
+                p.add_mesh(pv.lines_from_points(pts), color="black", line_width=2)
+    p.add_text(f"t = {t:.3f} s", position="upper_left", color="black", font_size=12)
+    p.view_xy()
+    p.camera.parallel_projection = True
+    cx, cy = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
+    p.camera.focal_point = (cx + 0.06 * (hi[0] - lo[0]), cy, 0.0)
+    p.camera.position = (cx + 0.06 * (hi[0] - lo[0]), cy, 10.0)
+    p.camera.parallel_scale = 0.5 * (hi[1] - lo[1] + 8 * dx) * 1.02
+    png.parent.mkdir(parents=True, exist_ok=True)
+    tmp = png.with_name(f".{png.stem}.tmp.png")
+    p.screenshot(str(tmp))
+    p.close()
+    os.replace(tmp, png)
+    return png
+
+
+def render_run(run_dir: Path, field: str | None = None, frames: str = "all") -> list[Path]:
+    """Render frames of a run folder to RUN/png/*.png (and RUN/png/run.gif with imageio)."""
+    import tomllib
+
+    from .io.vtk import read_pvd
+
+    run_dir = Path(run_dir)
+    pvd = run_dir / "run.pvd"
+    if not pvd.is_file():
+        raise RenderError(f"{run_dir}: no run.pvd (was the run made with --no-vtk?)")
+    try:
+        resolved = tomllib.loads((run_dir / "resolved.toml").read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise RenderError(f"{run_dir / 'resolved.toml'}: cannot read ({e})") from None
+    items = read_pvd(pvd)
+    if not items:
+        raise RenderError(f"{pvd}: lists no frames")
+    if frames == "last":
+        chosen = [len(items) - 1]
+    elif frames == "all":
+        chosen = list(range(len(items)))
+    else:
+        try:
+            chosen = [int(k) for k in frames.split(",")]
+        except ValueError:
+            raise RenderError(f"--frames {frames}: expected all, last or a comma list of numbers") from None
+        bad = [k for k in chosen if not 0 <= k < len(items)]
+        if bad:
+            raise RenderError(f"--frames: frame {bad[0]} does not exist (0..{len(items) - 1})")
+    out = []
+    for k in chosen:
+        t, name = items[k]
+        out.append(render_frame(run_dir / name, run_dir / "png" / f"frame_{k:05d}.png", t, resolved, field))
+    if len(out) > 1:
+        try:
+            import imageio.v2 as imageio
+        except ImportError:
+            pass
+        else:
+            gif = run_dir / "png" / "run.gif"
+            imageio.mimsave(gif, [imageio.imread(p) for p in out], duration=0.1)
+            out.append(gif)
+    return out
