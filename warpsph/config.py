@@ -116,7 +116,7 @@ class SurfaceTension:
 
     sigma: float = 0.0  # surface tension coefficient [N/m]
     eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
-    force: str = "balanced"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean) or "seed" (Eq. 31, 1/rho_a)
+    force: str = "mean"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean) or "seed" (Eq. 31, 1/rho_a)
 
 
 @dataclass(frozen=True)
@@ -140,10 +140,13 @@ class Solver:
     capillary: float = 0.25  # dt <= capillary * sqrt(rho_mean h^3 / (2 pi sigma))
     dt_max: float = math.inf  # upper bound on dt [s]
     dt_min: float = 1e-12  # a step below this is a collapse and stops the run [s]
-    viscous: str = "morris"  # Eq. 13 as Morris' u_ab (r.gradW) form, or "cleary": (u_ab.r) gradW, xi = 4
+    viscous: str = "morris"  # Eq. 13 as Morris: u_ab (r.gradW), or "cleary": (u_ab.r) gradW with xi = 8 (central)
+    viscous_transpose: bool = True  # add div(mu grad u^T) where phases' viscosities differ
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
+    ppe_precond: str = "auto"  # CG preconditioner: "amg", "lu" (reused sparse LU), "jacobi", or "auto" (LU below the threshold)
+    ppe_auto_threshold: int = 8000  # unknowns below which "auto" uses the reused LU (pyamg's per-level overhead dominates there)
     ppe_amg: str = "rs"  # "rs" (Ruge-Stuben) or "sa" (smoothed aggregation) hierarchy
     ppe_rebuild_factor: float = 1.5  # rebuild the AMG hierarchy when iterations exceed this x the fresh count
     ppe_rebuild_every: int = 100  # ... and at least this often [steps]
@@ -321,6 +324,10 @@ def validate(case: Case) -> Case:
         _fail("solver.ppe_maxiter", f"must be >= 1, got {s.ppe_maxiter}")
     if s.viscous not in ("morris", "cleary"):
         _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
+    if s.ppe_precond not in ("auto", "amg", "lu", "jacobi"):
+        _fail("solver.ppe_precond", f'must be "auto", "amg", "lu" or "jacobi", got {s.ppe_precond!r}')
+    if s.ppe_auto_threshold < 0:
+        _fail("solver.ppe_auto_threshold", f"must be >= 0, got {s.ppe_auto_threshold}")
     if s.ppe_amg not in PPE_SOLVERS:
         _fail("solver.ppe_amg", f"must be one of {', '.join(PPE_SOLVERS)}, got {s.ppe_amg!r}")
     if s.ppe_rebuild_factor < 1.0:

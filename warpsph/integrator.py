@@ -25,7 +25,7 @@ import warp as wp
 from .density import compute_density
 from .ppe.solve import csr_from_system
 from .projection import advance_position, correct_velocity, predict_position, wrap_positions
-from .viscosity import predict_velocity
+from .viscosity import compute_velocity_gradient, predict_velocity
 
 
 @dataclass
@@ -82,11 +82,15 @@ def update_density(sim) -> None:
 
 def predict_velocities(sim) -> None:
     s, nl = sim.state, sim.neighbors
+    if sim.viscosity_jump:
+        wp.launch(compute_velocity_gradient, dim=s.fluid_count, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+                  outputs=[sim.grad_v], device=sim.device)
     wp.launch(
         predict_velocity,
         dim=s.fluid_count,
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
-                nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary")],
+                nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
+                int(sim.viscosity_jump), sim.grad_v],
         outputs=[sim.v_star],
         device=sim.device,
     )

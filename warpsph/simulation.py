@@ -78,11 +78,15 @@ class Simulation:
         self.v_star = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.v_new = wp.zeros(nf, dtype=wp.vec2, device=dev)
         self.accel_extra = wp.zeros(nf, dtype=wp.vec2, device=dev)
+        mus = {case.phase_mu(ph) for ph in case.phases}
+        self.viscosity_jump = len(mus) > 1 and case.solver.viscous_transpose  # the transpose stress term
+        self.grad_v = wp.zeros(nf if self.viscosity_jump else 1, dtype=wp.mat22, device=dev)
         self.dt_array = wp.zeros(1, dtype=float, device=dev)
         self.neighbors = NeighborList(n, nf, self.params, dev)
         self.assembler = PPEAssembler(nf, dev)
         s = case.solver
-        self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every)
+        self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
+                                              s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
         self.stepper = TimeStepper(case, nf, dev)
         self.timer = PhaseTimer(profile)
@@ -90,7 +94,7 @@ class Simulation:
         if len(case.phases) >= 2:
             st = case.surface_tension
             self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01,
-                                       force=st.force if st else "balanced")
+                                       force=st.force if st else "mean")
         self.shifting = None
         if case.shifting.enabled:
             self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor)

@@ -11,15 +11,17 @@
   neighbours): (div n^)_a = sum_b' V_b (n^_b - n^_a) . grad_a W_ab / sum_b' V_b W_ab, b' reliable;
 * force (Eq. 31) as an acceleration, on particles with a reliable normal:
   - ``force = "seed"``: a_s = sigma kappa_a n_a / rho_a, Eq. 31 as printed;
-  - ``force = "mean"``: a_s = sigma kappa_a n_a / rho_mean, rho_mean the mean of the two phases' rest
+  - ``force = "mean"`` (default): a_s = sigma kappa_a n_a / rho_mean, rho_mean the mean of the two phases' rest
     densities (Brackbill et al. 1992's density scaling: the force density is shared by the two sides
     in proportion to their density);
-  - ``force = "balanced"`` (default): a_s = sigma kappa_a sum_b V_b 2/(rho_a + rho_b) (C~_b - C~_a) grad_a W_ab,
+  - ``force = "balanced"``: a_s = sigma kappa_a sum_b V_b 2/(rho_a + rho_b) (C~_b - C~_a) grad_a W_ab,
     i.e. Eq. 31 with 1/rho taken over the pair exactly as in the pressure gradient (projection.py),
     so a Laplace pressure p = sigma kappa C~ balances it term by term (the "balanced-force" idea of
-    Francois et al. 2006). For equal densities the two forms are identical. With Eq. 31 as printed a
-    static 1:10 bubble's pressure jump doubled within 30 steps and spurious currents reached
-    0.25 m/s (docs/validation.md); the balanced form holds the jump.
+    Francois et al. 2006). For equal densities the three forms are identical.
+  Measured on a static 1:10 bubble (Hysing TC1 without gravity, dx = 1/40, 30 steps): with Eq. 31 as
+  printed the pressure jump doubled and spurious currents reached 0.25 m/s; "mean" held the jump at
+  87 Pa (sigma/R = 98) with 0.07 m/s, "balanced" at ~98 Pa with 0.11 m/s. On the rising bubble
+  "mean" tracked the benchmark best (docs/validation.md).
 
 The colour and the normal are computed whenever a scene has two or more phases (shifting uses the
 normal to stay tangential at the interface); curvature and force only when sigma > 0.
@@ -163,7 +165,7 @@ def compute_csf_force(
 class Interface:
     """Colour, smoothed colour and normals of a scene with two or more phases (+ CSF when sigma > 0)."""
 
-    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "balanced"):
+    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "mean"):
         case = sim.case
         dev = sim.device
         nf = sim.state.fluid_count

@@ -4,8 +4,15 @@ The viscous term is Cleary's form of Morris' operator, seed Eq. 13:
 (mu/rho lap u)_a = sum_b m_b / (rho_a rho_b) * 4 mu_a mu_b / (mu_a + mu_b)
                    * (u_ab . ...) r_ab . grad_a W_ab / (|r_ab|^2 + eta^2),
 with the harmonic mean of mu across phases and eta^2 = solver.eta2_factor * h^2 (default 0.01 h^2).
-``solver.viscous = "morris"`` (default) reads "u_ab r_ab ... grad W" as u_ab (r_ab . grad W) (Morris
-et al. 1997); ``"cleary"`` reads it as (u_ab . r_ab) grad W with Cleary's factor xi = d + 2 = 4 in 2D
+Eq. 13 is the Laplacian form, i.e. div(mu grad u). Where the viscosity jumps between phases the
+viscous stress also has div(mu (grad u)^T), which vanishes for a uniform mu and a divergence-free
+field but not at an interface; it is added in the difference form
+(1/rho_a) sum_b V_b (mu_b G_b^T - mu_a G_a^T) . grad_a W_ab, G the velocity gradient (one more
+neighbour pass, run only in scenes whose phases have different mu). Without it the Hysing TC1
+bubble rose ~9 % too fast at t = 1 at both dx = 1/40 and 1/80 (docs/validation.md).
+
+``solver.viscous = "morris"`` reads "u_ab r_ab ... grad W" as u_ab (r_ab . grad W) (Morris
+et al. 1997); ``"cleary"`` reads it as (u_ab . r_ab) grad W with the factor xi = 2(d + 2) = 8 that makes it (mu/rho)(lap u + 2 grad div u) in 2D
 (a central pair force, which conserves angular momentum as the seed says; for a divergence-free
 field both reduce to (mu/rho) lap u). A wall neighbour b has the volume of a lattice cell, the density and viscosity of particle a, and
 Morris' extrapolated velocity (boundaries.py).
@@ -30,6 +37,30 @@ def viscous_pair(mu_a: float, mu_b: float, f_ab: float) -> float:
 
 
 @wp.kernel
+def compute_velocity_gradient(
+    x: wp.array(dtype=wp.vec2),
+    v: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    grad_v: wp.array(dtype=wp.mat22),
+):
+    """G_a[i][j] = d u_i / d x_j = sum_b V_b (u_b - u_a)_i (grad_a W_ab)_j over fluid neighbours."""
+    i = wp.tid()
+    g = wp.mat22(0.0, 0.0, 0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            r = pair_vector(x[i], x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0:
+                g += wp.outer(v[j] - v[i], grad_w_quintic(r, rr, prm.h)) * (1.0 / theta[j])
+    grad_v[i] = g
+
+
+@wp.kernel
 def predict_velocity(
     x: wp.array(dtype=wp.vec2),
     v: wp.array(dtype=wp.vec2),
@@ -47,6 +78,8 @@ def predict_velocity(
     prm: SphParams,
     dt: wp.array(dtype=float),
     central: int,
+    transpose: int,
+    grad_v: wp.array(dtype=wp.mat22),
     v_star: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
@@ -55,6 +88,9 @@ def predict_velocity(
     rho_i = rho[i]
     mu_i = phase_mu[phase[i]]
     acc = wp.vec2(0.0, 0.0)
+    gt_i = wp.mat22(0.0, 0.0, 0.0, 0.0)
+    if transpose != 0:
+        gt_i = mu_i * wp.transpose(grad_v[i])
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         r = pair_vector(xi, x[j], prm)
@@ -66,12 +102,14 @@ def predict_velocity(
             if tag[j] == TAG_FLUID:
                 vab = vi - v[j]
                 coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0)
+                if transpose != 0:  # div(mu grad u^T), the stress part a viscosity jump adds
+                    acc += (m[j] / (rho_i * rho[j])) * ((phase_mu[phase[j]] * wp.transpose(grad_v[j]) - gt_i) * gw)
             else:
                 vab = wall_relative_velocity(vi, r, tag[j], n_wall[j], d_wall[j], v_wall[j], prm)
                 coef = prm.wall_volume / rho_i * 2.0 * mu_i
             if central != 0:
-                # Cleary (1998): (u_ab . r_ab) grad W, xi = d + 2 = 4 in 2D; a central force
-                acc += (4.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
+                # Cleary (1998): (u_ab . r_ab) grad W, xi = 2 (d + 2) = 8 in 2D; a central force
+                acc += (8.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
             else:
                 acc += (coef * wp.dot(r, gw) / (rr * rr + prm.eta2)) * vab
     v_star[i] = vi + dt[0] * (prm.gravity + acc + accel_extra[i])

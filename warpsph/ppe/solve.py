@@ -3,8 +3,10 @@
 The hierarchy (Ruge-Stuben by default, smoothed aggregation on request) is built once and reused:
 particles keep their index, so the prolongators and coarse operators of an earlier step still make
 a good preconditioner for the new fine matrix. Every step only the fine-level matrix (and its
-smoother) is replaced; the whole hierarchy is rebuilt when the CG iterations exceed
-``rebuild_factor`` times the count right after the last rebuild, or every ``rebuild_every`` steps.
+smoother) is replaced; the whole hierarchy is rebuilt when the CG iterations exceed both
+``rebuild_factor`` times and 5 more than the count right after the last rebuild, or every
+``rebuild_every`` steps. (With the factor alone, a fresh count of 3-4 iterations made 198 of 469
+Couette steps rebuild, and setup then cost more than the solves.)
 Measured on start-up Couette at 40 across (2-core CPU, 2026-12-12): this "stale" reuse took 8.9
 iterations per step on average and 8.0 s; recomputing the Galerkin operators R A P every step took
 10.7 iterations and 9.6 s; a fresh hierarchy every step 6.2 iterations and 9.4 s. The solve warm-starts from
@@ -25,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyamg
 import scipy.sparse as sp
+import scipy.sparse.linalg as sla
 from pyamg.relaxation.smoothing import rebuild_smoother
 
 from .assemble import PPESystem
@@ -43,12 +46,17 @@ class SolveReport:
 
 
 class PressureSolver:
-    def __init__(self, tol: float = 1e-8, maxiter: int = 200, amg: str = "rs", rebuild_factor: float = 1.5, rebuild_every: int = 100):
+    def __init__(self, tol: float = 1e-8, maxiter: int = 200, amg: str = "rs", rebuild_factor: float = 1.5, rebuild_every: int = 100,
+                 precond: str = "auto", auto_threshold: int = 4000):
         self.tol = tol
+        self.precond = precond
+        self.auto_threshold = auto_threshold
+        self.kind = "amg"
         self.maxiter = maxiter
         self.amg = amg
         self.rebuild_factor = rebuild_factor
         self.rebuild_every = rebuild_every
+        self.rebuild_slack = 5  # ... and by at least this many iterations (a fresh count of 3 is noisy)
         self.ml = None
         self.fresh_iterations = None
         self.steps_since_build = 0
@@ -56,6 +64,16 @@ class PressureSolver:
 
     # -- hierarchy -------------------------------------------------------------------------------
     def _build(self, A: sp.csr_matrix) -> None:
+        if self.kind == "lu":
+            # exact factorisation of A + e0 e0^T (SPD: the constant null vector is pinned at row 0)
+            Areg = A.tocsc(copy=True)
+            Areg[0, 0] += A[0, 0]
+            self.lu = sla.splu(Areg, permc_spec="COLAMD")
+            self.lu_op = sla.LinearOperator(A.shape, matvec=self.lu.solve, dtype=np.float64)
+            self.ml = self.lu_op
+            self.steps_since_build = 0
+            self.fresh_iterations = None
+            return
         if self.amg == "rs":
             self.ml = pyamg.ruge_stuben_solver(A, max_coarse=50)
         else:
@@ -65,6 +83,8 @@ class PressureSolver:
 
     def _refresh(self, A: sp.csr_matrix) -> None:
         """Put the new fine matrix into the existing hierarchy (coarse levels kept)."""
+        if self.kind == "lu":
+            return  # the old factorisation preconditions the new matrix
         if len(self.ml.levels) == 1:  # a problem small enough for the coarse solver alone
             self._build(A)
             return
@@ -79,12 +99,21 @@ class PressureSolver:
     def needs_rebuild(self) -> bool:
         if self.ml is None or self.steps_since_build >= self.rebuild_every:
             return True
-        return self.fresh_iterations is not None and self.last_iterations > self.rebuild_factor * max(self.fresh_iterations, 1)
+        if self.fresh_iterations is None:
+            return False
+        limit = max(self.rebuild_factor * self.fresh_iterations, self.fresh_iterations + self.rebuild_slack)
+        return self.last_iterations > limit
 
     # -- solve -----------------------------------------------------------------------------------
     def solve(self, A: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, vol: np.ndarray) -> tuple[np.ndarray, SolveReport]:
         t0 = time.perf_counter()
         b = b - b.mean()  # project onto the range of the singular Neumann operator
+        if self.precond == "jacobi":
+            return self._solve_jacobi(A, b, x0, vol, t0)
+        kind = "lu" if self.precond == "lu" or (self.precond == "auto" and A.shape[0] < self.auto_threshold) else "amg"
+        if kind != self.kind:
+            self.kind = kind
+            self.reset()
         rebuilt = self.needs_rebuild()
         if rebuilt:
             self._build(A)
@@ -109,15 +138,31 @@ class PressureSolver:
             self.fresh_iterations = iterations
         return p, SolveReport(iterations, res, ok, rebuilt, t1 - t0, t2 - t1)
 
-    def _cg(self, A, b, x0):
-        residuals: list[float] = []
-        M = self.ml.aspreconditioner(cycle="V")
-        p, info = pyamg.krylov.cg(A, b, x0=x0, tol=self.tol, maxiter=self.maxiter, M=M, residuals=residuals, criteria="rr")
-        iterations = max(len(residuals) - 1, 0)
-        bnorm = float(np.linalg.norm(b)) or 1.0
+    def _solve_jacobi(self, A, b, x0, vol, t0):
+        M = sp.diags(1.0 / A.diagonal())
+        p, iterations, res, ok = self._krylov(A, b, x0, M, self.maxiter * 20)
+        p = p - np.dot(vol, p) / vol.sum()
+        self.last_iterations = iterations
+        return p, SolveReport(iterations, res, ok, False, 0.0, time.perf_counter() - t0)
+
+    def _krylov(self, A, b, x0, M, maxiter):
+        """scipy's CG (less per-iteration overhead than pyamg.krylov.cg), with the true residual checked."""
+        count = [0]
+
+        def cb(_):
+            count[0] += 1
+
+        bnorm = float(np.linalg.norm(b))
+        if bnorm == 0.0:
+            return np.zeros_like(b), 0, 0.0, True
+        p, info = sla.cg(A, b, x0=x0, rtol=self.tol, atol=0.0, maxiter=maxiter, M=M, callback=cb)
         res = float(np.linalg.norm(b - A @ p)) / bnorm
         ok = bool(np.isfinite(res) and (info == 0 or res <= self.tol))
-        return p, iterations, res, ok
+        return p, count[0], res, ok
+
+    def _cg(self, A, b, x0):
+        M = self.lu_op if self.kind == "lu" else self.ml.aspreconditioner(cycle="V")
+        return self._krylov(A, b, x0, M, self.maxiter)
 
 
 def csr_from_system(system: PPESystem) -> tuple[sp.csr_matrix, np.ndarray]:
