@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/warpsph run $(DEMO_CASE) --out $(DEMO_OUT) --overwrite --png
+	$(BIN)/warpsph run $(DEMO_CASE) --out $(DEMO_OUT) --overwrite --png --png-every 10
 	$(BIN)/warpsph plot $(DEMO_OUT)
 	@echo ""
 	@echo "Demo outputs in $(DEMO_OUT)/: metrics.csv, run.pvd (open in ParaView), frames/*.vtp, png/*.png, plots/*.png"

@@ -41,8 +41,9 @@ def test_circle_curvature(device):
 
 
 def test_flat_interface_no_force(device):
-    """A flat horizontal interface has zero curvature and no surface-tension force (to round-off)."""
-    sim = Simulation(_two_phase({"box": {"lower": [0.0, 0.0], "upper": [1.0, 0.5]}}), device)
+    """A flat horizontal interface (periodic in x, so no contact line) has zero curvature and no force."""
+    sim = Simulation(_two_phase({"box": {"lower": [0.0, 0.0], "upper": [1.0, 0.5]}},
+                                domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, False]}), device)
     kappa, acc, rel = _interface(sim)
     assert rel.sum() > 50
     assert np.abs(kappa).max() < 1e-3

@@ -50,13 +50,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
     r.add_argument("--overwrite", action="store_true", help="replace the contents of a non-empty --out")
     r.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
-    r.add_argument("--png", action="store_true", help="render a PNG per output frame (pyvista, off-screen)")
+    r.add_argument("--png", action="store_true", help="render PNG images of the frames at the end (pyvista, off-screen)")
+    r.add_argument("--png-every", type=int, default=1, help="with --png: every K-th frame (and the last)")
     r.add_argument("--quiet", action="store_true", help="print nothing but errors (run.log still gets everything)")
     sub.add_parser("info", help="versions and the devices Warp sees", description="Print versions and devices.")
     rd = sub.add_parser("render", help="PNG frames of a run folder", description="Render PNG images of a run's VTK frames (off-screen).")
     rd.add_argument("run_dir")
     rd.add_argument("--field", default=None, help="colour particles by this field (default: phase, or |v| for one phase)")
     rd.add_argument("--frames", default="all", help="'all', 'last' or a comma list of frame numbers")
+    rd.add_argument("--every", type=int, default=1, help="with --frames all: render every K-th frame (and the last)")
     pl = sub.add_parser("plot", help="metric curves against reference data", description="Plot a run's metrics against the case's reference data.")
     pl.add_argument("run_dir")
     return p
@@ -113,17 +115,19 @@ def cmd_run(args) -> int:
         summary = sim.run(writer=writer, progress=progress)
     except SimulationError as e:
         progress.close()
-        log.error("simulation failed: %s", e)
-        print(f"warpsph: simulation failed: {e}", file=sys.stderr) if args.quiet else None
+        log.error("warpsph: simulation failed: %s", e)
         writer.close()
         return EXIT_FAILED
     progress.close()
     writer.finish(sim)
     if case.output.png:
-        from .render import render_run
+        from .render import RenderError, render_run
 
-        for path in render_run(out):
-            log.info("wrote %s", path)
+        try:
+            for path in render_run(out, every=args.png_every):
+                log.info("wrote %s", path)
+        except RenderError as e:
+            log.warning("no PNG images: %s", e)
     log.info("done: %d steps to t = %g s in %.1f s on %s; outputs in %s", summary.steps, summary.t, summary.wall_s, summary.device, out)
     writer.close()
     return EXIT_OK
@@ -155,7 +159,9 @@ def cmd_render(args) -> int:
     from .render import RenderError, render_run
 
     try:
-        paths = render_run(Path(args.run_dir), field=args.field, frames=args.frames)
+        if args.every < 1:
+            raise RenderError(f"--every {args.every}: must be >= 1")
+        paths = render_run(Path(args.run_dir), field=args.field, frames=args.frames, every=args.every)
     except RenderError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE

@@ -98,7 +98,7 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
     return png
 
 
-def render_run(run_dir: Path, field: str | None = None, frames: str = "all") -> list[Path]:
+def render_run(run_dir: Path, field: str | None = None, frames: str = "all", every: int = 1) -> list[Path]:
     """Render frames of a run folder to RUN/png/*.png (and RUN/png/run.gif with imageio)."""
     import tomllib
 
@@ -118,7 +118,9 @@ def render_run(run_dir: Path, field: str | None = None, frames: str = "all") -> 
     if frames == "last":
         chosen = [len(items) - 1]
     elif frames == "all":
-        chosen = list(range(len(items)))
+        chosen = list(range(0, len(items), max(1, every)))
+        if chosen[-1] != len(items) - 1:
+            chosen.append(len(items) - 1)
     else:
         try:
             chosen = [int(k) for k in frames.split(",")]

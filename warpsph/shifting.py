@@ -8,8 +8,13 @@ walls push particles away. The velocity is carried to the shifted position by a 
 Taylor expansion, u_i <- u_i + (dr_i . grad) u_i, grad u from fluid neighbours (difference form).
 
 At an interface (|n_i| > eps / h, the reliable-normal test of seed Eq. 30) the component of dr_i
-along the unit normal is scaled by ``shifting.interface_factor`` (default 0: tangential only), so
-shifting does not carry particles across the interface and smear it.
+along the unit normal is scaled by ``shifting.interface_factor``. Particles never change phase, so
+shifting moves the interface only as far as it moves interface particles: Xu's shift vanishes on
+an evenly spaced band and grows only where particles cluster or leave a gap, and it is bounded by
+C U_max dt |R_i| (a small fraction of dx per step; tests/test_two_phase.py asserts < 0.05 dx).
+The default keeps the whole shift (factor 1): with the tangential part only (factor 0, Lind et
+al.'s free-surface rule) voids opened along the 1:10 Hysing interface and the bubble rose 9 % too
+fast at t = 1 s (docs/validation.md).
 
 Shifting runs at r^{n+1} with the neighbour list built at r* of the same step: positions move by
 dt (u^{n+1} - u^n) / 2 between the two, far less than the support.

@@ -1,0 +1,32 @@
+"""Summarise Hysing bubble run folders against TP2D: y_c(3), v_c,max (time), c_min (time), errors, wall time.
+
+Usage: python benchmarks/bubble_summary.py RUN_DIR [RUN_DIR ...]
+"""
+
+import re
+import sys
+import tomllib
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from warpsph.plot import hysing_case_of, read_metrics  # noqa: E402
+from warpsph.reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary  # noqa: E402
+
+
+def wall_time(run: Path) -> str:
+    log = (run / "run.log").read_text() if (run / "run.log").exists() else ""
+    m = re.findall(r"done: (\d+) steps to t = \S+ s in ([\d.]+) s on (\S+);", log)
+    return f"{m[-1][1]} s ({m[-1][0]} steps, {m[-1][2]})" if m else "unfinished"
+
+
+for arg in sys.argv[1:]:
+    run = Path(arg)
+    res = tomllib.loads((run / "resolved.toml").read_text())
+    m = read_metrics(run)
+    case = hysing_case_of(res)
+    s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"])
+    e = bubble_errors(s, HYSING_TC1 if case == 1 else HYSING_TC2)
+    print(f"{run.name}: dx = {res['dx']:.5g}, t_last = {m['t'][-1]:.3f}: y_c(3) = {s['y_c_3']:.4f} ({100 * e['err_y_c_3']:+.2f} %), "
+          f"v_max = {s['v_max']:.4f} at {s['t_v_max']:.3f} ({100 * e.get('err_v_max', float('nan')):+.2f} %), "
+          f"c_min = {s['c_min']:.4f} at {s['t_c_min']:.3f} ({100 * e.get('err_c_min', float('nan')):+.2f} %), wall {wall_time(run)}")

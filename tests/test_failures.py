@@ -1,0 +1,81 @@
+"""Fail loudly, lose nothing: blow-ups stop with exit 3 and one diagnostic; a SIGKILLed run resumes bit for bit."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "warpsph", *args], capture_output=True, text=True, cwd=ROOT, timeout=900, **kw)
+
+
+@pytest.mark.parametrize("sets, expect", [
+    # an explicit viscous step 30x its limit: particles fly through the walls (or fields turn non-finite)
+    (["solver.visc=4.0", "solver.cfl=50", "t_end=0.5"], ("outside the fluid box", "non-finite")),
+    (["solver.ppe_maxiter=1", "solver.ppe_tol=1e-14", "solver.ppe_precond=\"jacobi\""], ("PPE did not reach",)),
+    (["solver.dt_min=1.0"], ("fell below solver.dt_min",)),
+])
+def test_blow_up_reported(tmp_path, sets, expect):
+    """Provoked failures exit 3 with one diagnostic naming step and time; earlier frames stay readable."""
+    out = tmp_path / "run"
+    args = ["run", "cases/couette.toml", "--out", str(out), "--dx", "0.05", "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    r = run_cli(*args)
+    assert r.returncode == 3, (r.returncode, r.stderr)
+    assert any(e in r.stderr for e in expect) and "step" in r.stderr and "t = " in r.stderr
+    assert "Traceback" not in r.stderr
+    assert (out / "metrics.csv").is_file() and (out / "resolved.toml").is_file()
+    assert not (out / "final.npz").exists()
+
+
+def test_particle_through_wall_reported(tmp_path):
+    """A tank under a huge body force with an oversized step pushes particles through the floor: exit 3, 'outside'."""
+    case = tmp_path / "tank.toml"
+    case.write_text('name = "tank"\ndx = 0.05\nt_end = 1.0\ngravity = [0.0, -1e4]\nnu = 1e-6\n'
+                    'domain = { lower = [0.0, 0.0], upper = [1.0, 1.0] }\nshifting = { enabled = false }\n'
+                    'solver = { force = 20.0, dt_max = 0.05 }\n')
+    r = run_cli("run", str(case), "--out", str(tmp_path / "o"), "--quiet")
+    assert r.returncode == 3, r.stderr
+    assert ("outside the fluid box" in r.stderr) or ("non-finite" in r.stderr) or ("PPE" in r.stderr)
+
+
+def test_sigkill_resume_matches_uninterrupted(tmp_path):
+    """Kill a Couette run with SIGKILL after its first checkpoint, resume it: final state equals an uninterrupted run bit for bit."""
+    common = ["cases/couette.toml", "--dx", "0.025", "--t-end", "0.6", "--output-every", "0.1", "--quiet", "--no-vtk"]
+    full = tmp_path / "full"
+    r = run_cli("run", *common, "--out", str(full))
+    assert r.returncode == 0, r.stderr
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen([sys.executable, "-m", "warpsph", "run", *common, "--out", str(cut)], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        cks = list((cut / "checkpoints").glob("ckpt_*.npz")) if (cut / "checkpoints").is_dir() else []
+        if len(cks) >= 2:
+            break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    killed = proc.poll() is None
+    if killed:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert killed, "the run finished before it could be killed"
+    assert not (cut / "final.npz").exists()
+    r = run_cli("run", *common, "--out", str(cut), "--resume")
+    assert r.returncode == 0, r.stderr
+    a, b = np.load(full / "final.npz"), np.load(cut / "final.npz")
+    for k in ("x", "v", "p", "rho"):
+        assert np.array_equal(a[k], b[k]), k
+    ma = (full / "metrics.csv").read_text()
+    mb = (cut / "metrics.csv").read_text()
+    assert ma == mb
