@@ -51,6 +51,17 @@ def main():
         m = sim.metrics()
         res[dev] = {"wall_s": wall, "steps": sim.steps, "metrics": m, "device_name": str(wp.get_device(dev).name)}
         print(f"{dev:7s} {wp.get_device(dev).name:30s} {sim.steps} steps  {wall:.2f} s  " + ", ".join(f"{k}={v:.6g}" for k, v in m.items()))
+    # round-off reference: the CPU run again with positions perturbed by one float32 ulp
+    import warpsph.simulation as simmod
+
+    pert = Simulation(case, "cpu")
+    x = pert.state.x.numpy()
+    x[: pert.state.fluid_count] = np.nextafter(x[: pert.state.fluid_count], np.float32(np.inf))
+    pert.state.x.assign(x)
+    pert.run()
+    a0, c0 = sims["cpu"].fields(), pert.fields()
+    res["cpu_vs_cpu_1ulp"] = {k: float(np.abs(a0[k] - c0[k]).max() / (float(np.abs(a0[k]).max()) or 1.0)) for k in ("x", "v", "p")}
+    print("max |cpu - cpu(x + 1 ulp)| / max|cpu|: " + ", ".join(f"{k} {v:.2e}" for k, v in res["cpu_vs_cpu_1ulp"].items()))
     if "cuda:0" in sims:
         a, b = sims["cpu"].fields(), sims["cuda:0"].fields()
         diff = {}

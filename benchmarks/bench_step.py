@@ -1,0 +1,97 @@
+"""Time each phase of a step (neighbours, predictor, CSF, PPE assembly, PPE solve, correction, shifting)
+in a Hysing-like two-phase box over particle counts, on the devices given.
+
+Usage: python benchmarks/bench_step.py [--devices cpu,cuda:0] [--sizes 20000,80000] [--steps 20] [--csv F] [--png F]
+The first two steps (kernel compilation, first AMG setup) are left out. Writes a table to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import warp as wp  # noqa: E402
+
+from warpsph.config import load_case  # noqa: E402
+from warpsph.simulation import Simulation  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+PHASES = ["predict_position", "neighbors", "density", "csf", "predict_velocity", "ppe_assemble", "ppe_solve", "correct", "advance", "shift"]
+
+
+def bench(device: str, n_target: int, steps: int, extra: list[str]):
+    dx = math.sqrt(2.0 / n_target)  # box 1 x 2
+    case = load_case(ROOT / "cases" / "bubble_hysing_tc1.toml", [f"dx={dx!r}", "t_end=100.0"] + extra)
+    sim = Simulation(case, device, profile=True)
+    tot: dict[str, float] = {}
+    iters = []
+    for k in range(steps + 2):
+        dt, lim = sim.choose_dt(sim.t + 1.0)
+        t0 = time.perf_counter()
+        sim.advance_to(sim.t + dt)
+        wp.synchronize()
+        wall = time.perf_counter() - t0
+        if k >= 2:
+            for key, v in sim.last_report.timings.items():
+                tot[key] = tot.get(key, 0.0) + v
+            tot["step"] = tot.get("step", 0.0) + wall
+            iters.append(sim.last_report.ppe_iterations)
+    row = {"device": device, "device_name": wp.get_device(device).name, "particles": sim.state.particle_count,
+           "fluid": sim.state.fluid_count, "steps": steps, "ppe_iterations": float(np.mean(iters)),
+           "ppe_kind": sim.pressure_solver.kind}
+    for key in PHASES + ["step"]:
+        row[f"{key}_ms"] = 1e3 * tot.get(key, 0.0) / steps
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--devices", default="cpu")
+    ap.add_argument("--sizes", default="20000,80000")
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--csv", default=None)
+    ap.add_argument("--png", default=None)
+    args = ap.parse_args()
+    wp.init()
+    rows = []
+    for dev in args.devices.split(","):
+        for n in [int(s) for s in args.sizes.split(",")]:
+            r = bench(dev, n, args.steps, args.set)
+            rows.append(r)
+            print(f"{dev:7s} N={r['particles']:8d}  step {r['step_ms']:9.2f} ms  " +
+                  "  ".join(f"{k}={r[k + '_ms']:.2f}" for k in PHASES if r[k + "_ms"] > 0) +
+                  f"  PPE it {r['ppe_iterations']:.1f} ({r['ppe_kind']})", flush=True)
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+    if args.png:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for dev in sorted({r["device"] for r in rows}):
+            rr = [r for r in rows if r["device"] == dev]
+            ax.loglog([r["particles"] for r in rr], [r["step_ms"] for r in rr], "o-", label=f"{dev} total")
+            ax.loglog([r["particles"] for r in rr], [r["ppe_solve_ms"] for r in rr], "x--", label=f"{dev} PPE solve")
+        ax.set_xlabel("particles")
+        ax.set_ylabel("ms per step")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend()
+        fig.savefig(args.png, dpi=120, bbox_inches="tight")
+
+
+if __name__ == "__main__":
+    main()
