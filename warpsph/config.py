@@ -148,6 +148,7 @@ class Solver:
     ppe_precond: str = "auto"  # CG preconditioner: "amg", "lu" (reused sparse LU), "jacobi", or "auto" (LU below the threshold)
     ppe_auto_threshold: int = 8000  # unknowns below which "auto" uses the reused LU (pyamg's per-level overhead dominates there)
     ppe_amg: str = "rs"  # "rs" (Ruge-Stuben) or "sa" (smoothed aggregation) hierarchy
+    ppe_backend: str = "auto"  # "host" (pyamg/scipy), "device" (AMG-PCG on the particles' device), "auto": device on CUDA
     ppe_rebuild_factor: float = 1.5  # rebuild the AMG hierarchy when iterations exceed this x the fresh count
     ppe_rebuild_every: int = 100  # ... and at least this often [steps]
     pressure_gauge: str = "mean"  # closed/periodic boxes: the volume-weighted mean fluid pressure is 0
@@ -328,6 +329,8 @@ def validate(case: Case) -> Case:
         _fail("solver.ppe_precond", f'must be "auto", "amg", "lu" or "jacobi", got {s.ppe_precond!r}')
     if s.ppe_auto_threshold < 0:
         _fail("solver.ppe_auto_threshold", f"must be >= 0, got {s.ppe_auto_threshold}")
+    if s.ppe_backend not in ("auto", "host", "device"):
+        _fail("solver.ppe_backend", f'must be "auto", "host" or "device", got {s.ppe_backend!r}')
     if s.ppe_amg not in PPE_SOLVERS:
         _fail("solver.ppe_amg", f"must be one of {', '.join(PPE_SOLVERS)}, got {s.ppe_amg!r}")
     if s.ppe_rebuild_factor < 1.0:

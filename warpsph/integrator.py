@@ -53,10 +53,16 @@ def step(sim, dt: float, dt_limit: str = "") -> StepReport:
             sim.interface.compute(sim)  # 4 colour, normals (+ curvature, force when sigma > 0)
     with tm("predict_velocity"):
         predict_velocities(sim)  # 5
-    with tm("ppe_assemble"):
-        A, b = assemble_ppe(sim)  # 6
-    with tm("ppe_solve"):
-        rep = solve_ppe(sim, A, b)  # 7
+    if sim.device_ppe is not None:  # CUDA: assemble and solve where the particles are
+        with tm("ppe_assemble"):
+            system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array)  # 6
+        with tm("ppe_solve"):
+            rep = sim.device_ppe.solve(system, sim.theta, sim.state.p)  # 7
+    else:
+        with tm("ppe_assemble"):
+            A, b = assemble_ppe(sim)  # 6
+        with tm("ppe_solve"):
+            rep = solve_ppe(sim, A, b)  # 7
     with tm("correct"):
         correct_velocities(sim)  # 8
     with tm("advance"):

@@ -88,6 +88,13 @@ class Simulation:
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
+        self.device_ppe = None
+        backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if self.device.startswith("cuda") else "host")
+        if backend == "device":
+            from .ppe.device_amg import DevicePressureSolver
+
+            self.device_ppe = DevicePressureSolver(nf, dev, s.ppe_tol, s.ppe_maxiter, s.ppe_rebuild_factor, s.ppe_rebuild_every)
+            self.pressure_solver = self.device_ppe
         self.stepper = TimeStepper(case, nf, dev)
         self.timer = PhaseTimer(profile)
         self.interface = None  # colour and normals: scenes with two or more phases only
@@ -148,7 +155,7 @@ class Simulation:
         s = self.state
         return {
             "x": s.x.numpy(), "v": s.v.numpy(), "p": s.p.numpy(), "rho": s.rho.numpy(),
-            "p_host": self.p_host, "t": np.float64(self.t), "steps": np.int64(self.steps),
+            "p_host": self.device_ppe.p.numpy() if self.device_ppe is not None else self.p_host, "t": np.float64(self.t), "steps": np.int64(self.steps),
             "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count),
         }
 
@@ -161,6 +168,8 @@ class Simulation:
         s.p.assign(data["p"])
         s.rho.assign(data["rho"])
         self.p_host = np.array(data["p_host"], dtype=np.float64)
+        if self.device_ppe is not None:
+            self.device_ppe.p.assign(self.p_host)
         self.t = float(data["t"])
         self.steps = int(data["steps"])
         self.u_max = float(data["u_max"])
