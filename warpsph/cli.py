@@ -59,6 +59,14 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--field", default=None, help="colour particles by this field (default: phase, or |v| for one phase)")
     rd.add_argument("--frames", default="all", help="'all', 'last' or a comma list of frame numbers")
     rd.add_argument("--every", type=int, default=1, help="with --frames all: render every K-th frame (and the last)")
+    sw = sub.add_parser("sweep", help="run the Cartesian product of case-key values on Dask",
+                        description="Run a parameter sweep / convergence study; one run folder per point, sweep.csv, resumable.")
+    sw.add_argument("case")
+    sw.add_argument("--out", required=True, help="sweep folder")
+    sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2,...", help="values of one case key (repeatable)")
+    sw.add_argument("--device", default="cpu")
+    sw.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores, or GPUs for CUDA)")
     pl = sub.add_parser("plot", help="metric curves against reference data", description="Plot a run's metrics against the case's reference data.")
     pl.add_argument("run_dir")
     return p
@@ -183,11 +191,23 @@ def cmd_plot(args) -> int:
     return EXIT_OK
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import SweepError, sweep
+
+    try:
+        path = sweep(args.case, Path(args.out), args.grid, device=args.device, scheduler=args.scheduler, workers=args.workers)
+    except SweepError as e:
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    print(path)
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     _setup_logging(getattr(args, "quiet", False))
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    handler = {"run": cmd_run, "info": cmd_info, "render": cmd_render, "plot": cmd_plot}[args.command]
+    handler = {"run": cmd_run, "info": cmd_info, "render": cmd_render, "plot": cmd_plot, "sweep": cmd_sweep}[args.command]
     try:
         return handler(args)
     except KeyboardInterrupt:

@@ -1,0 +1,51 @@
+"""Off-screen rendering and plots of a small two-phase run: PNGs exist, are not blank, show the interface colours."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def bubble_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("r") / "bubble"
+    r = subprocess.run([sys.executable, "-m", "warpsph", "run", "cases/bubble_hysing_tc1.toml", "--out", str(out), "--dx", "0.05",
+                        "--t-end", "0.1", "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_render_frame_offscreen(bubble_run):
+    """warpsph render writes a PNG of the last frame that is large and has many colours (not one flat colour)."""
+    r = subprocess.run([sys.executable, "-m", "warpsph", "render", str(bubble_run), "--frames", "last"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr
+    png = Path(r.stdout.strip().splitlines()[-1])
+    assert png.is_file() and png.stat().st_size > 20000
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(png)[..., :3]
+    colours = np.unique((img.reshape(-1, 3) * 255).astype(np.uint8), axis=0)
+    assert len(colours) > 20
+    red = (img[..., 0] > 0.6) & (img[..., 2] < 0.4)   # the bubble (phase 1 in coolwarm)
+    blue = (img[..., 2] > 0.6) & (img[..., 0] < 0.4)  # the liquid
+    assert red.mean() > 0.01 and blue.mean() > 0.1
+
+
+def test_render_bad_field(bubble_run):
+    """An unknown --field exits 2 with a one-line message."""
+    r = subprocess.run([sys.executable, "-m", "warpsph", "render", str(bubble_run), "--frames", "last", "--field", "nope"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_plot_bubble(bubble_run):
+    """warpsph plot draws the bubble metrics over the MooNMD series and the shape plot."""
+    r = subprocess.run([sys.executable, "-m", "warpsph", "plot", str(bubble_run)], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr
+    names = {Path(p).name for p in r.stdout.split()}
+    assert {"bubble_metrics.png", "bubble_shape.png"} <= names

@@ -1,0 +1,45 @@
+"""warpsph sweep: a 2 x 2 Couette sweep on a Dask LocalCluster writes sweep.csv and the chart; a rerun skips finished points."""
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytest.importorskip("dask.distributed")
+
+
+def _sweep(out):
+    return subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out),
+                           "--grid", "dx=1/20,1/30", "--grid", "t_end=0.02,0.04", "--workers", "2"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=900)
+
+
+def test_sweep_local_cluster(tmp_path):
+    """Four points run on a LocalCluster; sweep.csv has one ok row per point with errors; plot draws the chart; rerun skips."""
+    out = tmp_path / "sw"
+    r = _sweep(out)
+    assert r.returncode == 0, r.stderr
+    assert "LocalCluster" in r.stderr or "processes=" in r.stderr
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert len(rows) == 4 and all(row["status"] == "ok" for row in rows)
+    assert all(float(row["couette_linf"]) > 0 and int(row["particles"]) > 0 for row in rows)
+    p = subprocess.run([sys.executable, "-m", "warpsph", "plot", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert p.returncode == 0, p.stderr
+    png = out / "speed_accuracy.png"
+    assert png.is_file() and png.stat().st_size > 10000
+    before = {d.name: (d / "final.npz").stat().st_mtime_ns for d in out.iterdir() if d.is_dir()}
+    r2 = _sweep(out)
+    assert r2.returncode == 0, r2.stderr
+    assert r2.stderr.count("skipped") == 4
+    assert before == {d.name: (d / "final.npz").stat().st_mtime_ns for d in out.iterdir() if d.is_dir()}
+
+
+def test_sweep_bad_grid(tmp_path):
+    """A bad grid value exits 2 naming the key, before anything runs."""
+    r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(tmp_path / "s"),
+                        "--grid", "dx=-1,0.05"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 2 and "dx" in r.stderr
+    assert not (tmp_path / "s").exists()

@@ -1,0 +1,251 @@
+"""Parameter sweeps and convergence studies on Dask: ``warpsph sweep CASE --out DIR --grid key=v1,v2 ...``.
+
+Every point of the Cartesian product of the ``--grid`` values is an ordinary run (``warpsph run``
+in its own process, so it is validated, resumable and writes the usual run folder) in
+``DIR/<key>=<value>_...``. Points go to a Dask ``distributed`` cluster: a LocalCluster of processes
+sized to the machine by default (one single-threaded worker per core for CPU points, one per GPU for
+CUDA points), or the cluster at ``--scheduler ADDRESS``. Without Dask installed the points run one
+after another in this process (and the sweep says so). A finished point (its ``final.npz`` exists)
+is skipped; a failed point is recorded with its error and does not stop the others.
+``DIR/sweep.csv`` gets one row per point with its parameters, device, particle count, steps, wall
+time and the case's headline errors against its reference.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import logging
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .config import CaseError, load_case, parse_override
+
+log = logging.getLogger("warpsph")
+
+
+class SweepError(RuntimeError):
+    """Bad sweep input (one line)."""
+
+
+def parse_grid(items: list[str]) -> list[tuple[str, list]]:
+    grid = []
+    for item in items:
+        if "=" not in item:
+            raise SweepError(f"--grid {item}: expected key=v1,v2,...")
+        key, _, vals = item.partition("=")
+        values = [parse_override(f"{key}={v.strip()}")[1] for v in vals.split(",") if v.strip()]
+        if not values:
+            raise SweepError(f"--grid {item}: no values")
+        grid.append((key.strip(), values))
+    return grid
+
+
+def point_name(params: dict) -> str:
+    def fmt(v):
+        if isinstance(v, float):
+            return f"{v:.6g}"
+        return str(v)
+
+    name = "_".join(f"{k}={fmt(v)}" for k, v in params.items())
+    return re.sub(r"[^A-Za-z0-9_.=+-]", "-", name)
+
+
+def run_point(case: str, params: dict, out: str, device: str) -> dict:
+    """Run one point as `python -m warpsph run` (resuming a killed point); returns its record."""
+    outp = Path(out)
+    args = [sys.executable, "-m", "warpsph", "run", str(case), "--out", str(outp), "--device", device, "--quiet", "--no-vtk"]
+    for k, v in params.items():
+        args += ["--set", f"{k}={_toml(v)}"]
+    if outp.is_dir() and any(outp.glob("checkpoints/ckpt_*.npz")):
+        args.append("--resume")
+    elif outp.is_dir() and any(outp.iterdir()):
+        args.append("--overwrite")
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    r = subprocess.run(args, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    rec = {"params": params, "out": str(outp), "device": device, "returncode": r.returncode, "wall_s": wall}
+    if r.returncode != 0:
+        lines = [ln for ln in r.stderr.strip().splitlines() if "warning" not in ln.lower()]
+        rec["error"] = lines[-1] if lines else f"exit {r.returncode}"
+    return rec
+
+
+def _toml(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace('"', '\\"') + '"'
+    return repr(v)
+
+
+def headline_errors(run_dir: Path) -> dict[str, float]:
+    """The case's headline errors against its reference, from its metrics.csv."""
+    from .plot import hysing_case_of, read_metrics, read_resolved
+    from .reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, layzer_tip
+
+    m = read_metrics(run_dir)
+    res = read_resolved(run_dir)
+    out: dict[str, float] = {}
+    if "couette_linf" in m:
+        out["couette_linf"] = float(m["couette_linf"][-1])
+    if "y_c" in m:
+        s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"], t_end=min(3.0, float(m["t"][-1])))
+        ref = HYSING_TC1 if hysing_case_of(res) == 1 else HYSING_TC2
+        out.update({k: abs(v) for k, v in bubble_errors(s, ref).items()})
+        out.update(s)
+    if "y_tip" in m:
+        ref = layzer_tip()
+        for tt in (1.0, 2.0, 3.0, 4.0, 5.0):
+            if m["t"][-1] >= tt - 1e-9:
+                out[f"y_tip_err_t{tt:g}"] = float(np.interp(tt, m["t"], m["y_tip"]) - np.interp(tt, ref["t"], ref["y_tip"]))
+    return out
+
+
+def _final_info(run_dir: Path) -> dict:
+    f = Path(run_dir) / "final.npz"
+    if not f.is_file():
+        return {}
+    d = np.load(f)
+    return {"particles": int((d["tag"] == 0).sum()), "steps": int(d["steps"]) if "steps" in d else -1}
+
+
+def make_client(scheduler: str | None, workers: int | None, device: str):
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        return None
+    if scheduler:
+        return Client(scheduler)
+    if device.startswith("cuda"):
+        import warp as wp
+
+        n = workers or max(1, wp.get_cuda_device_count())
+    else:
+        n = workers or max(1, (os.cpu_count() or 1))
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster)
+
+
+def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", scheduler: str | None = None,
+          workers: int | None = None) -> Path:
+    grid = parse_grid(grid_items)
+    keys = [k for k, _ in grid]
+    points = [dict(zip(keys, combo)) for combo in itertools.product(*[v for _, v in grid])]
+    # validate every point before anything runs
+    for p in points:
+        try:
+            load_case(case, [f"{k}={_toml(v)}" for k, v in p.items()])
+        except CaseError as e:
+            raise SweepError(f"point {point_name(p)}: {e}") from None
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo, records = [], []
+    for p in points:
+        d = out / point_name(p)
+        if (d / "final.npz").is_file():
+            log.info("sweep: %s is complete, skipped", d.name)
+            records.append({"params": p, "out": str(d), "device": device, "returncode": 0, "wall_s": _logged_wall(d), "skipped": True})
+        else:
+            todo.append((p, d))
+    client = make_client(scheduler, workers, device) if todo else None
+    if todo and client is None:
+        log.info("sweep: dask is not installed (pip install 'warpsph[cluster]'); running %d points one after another", len(todo))
+        for p, d in todo:
+            records.append(run_point(case, p, str(d), device))
+    elif todo:
+        log.info("sweep: %d points on %s", len(todo), client)
+        futs = [client.submit(run_point, case, p, str(d), device, pure=False) for p, d in todo]
+        for fut in futs:
+            try:
+                records.append(fut.result())
+            except Exception as e:  # a worker died: record it, go on
+                records.append({"params": {}, "out": "", "device": device, "returncode": -1, "wall_s": float("nan"), "error": str(e)})
+        client.close()
+    rows = []
+    for rec in records:
+        row = dict(rec["params"])
+        d = Path(rec["out"]) if rec["out"] else None
+        row.update({"point": d.name if d else "", "device": rec["device"], "status": "ok" if rec["returncode"] == 0 else "failed",
+                    "wall_s": _logged_wall(d) if d and rec["returncode"] == 0 else rec["wall_s"], "error": rec.get("error", "")})
+        if d is not None and rec["returncode"] == 0:
+            row.update(_final_info(d))
+            try:
+                row.update(headline_errors(d))
+            except Exception as e:  # metrics without a reference
+                row["error"] = f"no headline errors: {e}"
+        rows.append(row)
+    keys_all: list[str] = []
+    for r in rows:
+        for k in r:
+            if k not in keys_all:
+                keys_all.append(k)
+    with open(out / "sweep.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys_all)
+        w.writeheader()
+        w.writerows(rows)
+    return out / "sweep.csv"
+
+
+def _logged_wall(run_dir: Path | None) -> float:
+    """The simulation's own wall time from run.log ('done: ... in X s'), summed over resumed pieces."""
+    if run_dir is None or not (run_dir / "run.log").is_file():
+        return float("nan")
+    hits = re.findall(r"done: \d+ steps to t = \S+ s in ([\d.]+) s", (run_dir / "run.log").read_text())
+    return float(hits[-1]) if hits else float("nan")
+
+
+def plot_sweep(sweep_dir: Path) -> list[Path]:
+    """Speed-accuracy chart (error vs wall time, log-log, marker per device, joined by resolution) and convergence plot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with open(Path(sweep_dir) / "sweep.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("status") == "ok"]
+    if not rows:
+        from .plot import PlotError
+
+        raise PlotError(f"{sweep_dir}: sweep.csv has no finished point")
+    err_keys = [k for k in ("couette_linf", "err_y_c_3", "err_v_max", "err_c_min") if rows[0].get(k) not in (None, "")]
+    if not err_keys:
+        err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
+    out = []
+    markers = {"cpu": "o", "cuda": "s"}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for key in err_keys:
+        for dev in sorted({r["device"] for r in rows}):
+            rr = sorted([r for r in rows if r["device"] == dev and r.get(key) not in ("", None)], key=lambda r: -float(r.get("dx", 0) or 0))
+            if not rr:
+                continue
+            t = [float(r["wall_s"]) for r in rr]
+            e = [abs(float(r[key])) for r in rr]
+            label = f"{key} ({dev})"
+            if "dx" in rr[0] and len(rr) >= 2:
+                dxs = [float(r["dx"]) for r in rr]
+                order = math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]) if e[-1] > 0 and e[0] > 0 else float("nan")
+                label += f", order {order:.2f}"
+                axes[1].loglog(dxs, e, markers.get(dev.split(":")[0], "^") + "-", label=label)
+            axes[0].loglog(t, e, markers.get(dev.split(":")[0], "^") + "-", label=label)
+    axes[0].set_xlabel("wall time [s]")
+    axes[0].set_ylabel("|error| (relative)")
+    axes[0].set_title("speed vs accuracy")
+    axes[1].set_xlabel("dx [m]")
+    axes[1].set_title("convergence")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    p = Path(sweep_dir) / "speed_accuracy.png"
+    fig.savefig(p, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    out.append(p)
+    return out
