@@ -91,3 +91,32 @@ def test_malformed_files(tmp_path, text):
     with pytest.raises(CaseError) as e:
         load_case(p)
     assert str(p) in str(e.value) and "\n" not in str(e.value)
+
+
+def test_dimensionless_form_matches_dimensional():
+    """The dimensionless TC1 case resolves to Hysing's dimensional values and runs the same steps."""
+    import numpy as np
+
+    from warpsph.simulation import Simulation
+
+    root = Path(__file__).resolve().parents[1] / "cases"
+    a = load_case(root / "bubble_hysing_tc1.toml", ["dx=0.05"])
+    b = load_case(root / "bubble_hysing_tc1_dimensionless.toml", ["dx=0.05"])
+    assert b.phases[0].rho0 == 1000.0 and abs(b.phases[0].mu - 10.0) < 1e-12 and abs(b.phases[1].mu - 1.0) < 1e-12
+    assert abs(b.surface_tension.sigma - 24.5) < 1e-12 and b.gravity == (0.0, -0.98)
+    sa, sb = Simulation(a, "cpu"), Simulation(b, "cpu")
+    sa.advance_to(0.01)
+    sb.advance_to(0.01)
+    assert sa.steps == sb.steps
+    fa, fb = sa.fields(), sb.fields()
+    assert np.allclose(fa["x"], fb["x"], atol=1e-6) and np.allclose(fa["v"], fb["v"], atol=1e-6)
+
+
+def test_dimensionless_errors():
+    """Missing or conflicting dimensionless keys name the key."""
+    base = {"dx": 0.05, "t_end": 1.0, "domain": {"lower": [0, 0], "upper": [1, 2]},
+            "phase": [{"name": "l", "fill": "remaining"}, {"name": "b", "fill": {"circle": {"center": [0.5, 0.5], "radius": 0.25}}}]}
+    d = dict(base, dimensionless={"Re": 35, "rho_ratio": 10, "mu_ratio": 10, "length": 0.5, "g": 0.98, "heavy": "l"})
+    assert _err(d).startswith("dimensionless.light")
+    d = dict(base, dimensionless={"Re": 35, "rho_ratio": 10, "mu_ratio": 10, "length": 0.5, "g": 0.98, "heavy": "l", "light": "b", "Pe": 1})
+    assert _err(d).startswith("dimensionless.Pe")

@@ -441,9 +441,69 @@ def _fill_from_raw(raw: Any, path: str) -> Any:
 # ------------------------------------------------------------------------------------------------
 # public entry points
 # ------------------------------------------------------------------------------------------------
+DIMENSIONLESS_KEYS = {"Re", "Eo", "Bo", "rho_ratio", "mu_ratio", "length", "g", "rho_heavy", "heavy", "light"}
+
+
+def resolve_dimensionless(data: dict) -> dict:
+    """Turn a ``[dimensionless]`` table (seed Eqs. 8-9) into dimensional phase values, sigma and gravity.
+
+    Re = rho_H sqrt(g) L^(3/2) / mu_H and Eo (= Bo) = rho_H g L^2 / sigma, with L = ``length`` (the
+    bubble diameter in the seed), rho_L = rho_H / rho_ratio and mu_L = mu_H / mu_ratio. ``heavy`` and
+    ``light`` name the two [[phase]] tables, which then give only name and fill.
+    """
+    dim = data.pop("dimensionless")
+    if not isinstance(dim, dict):
+        _fail("dimensionless", "expected a table")
+    for k in dim:
+        if k not in DIMENSIONLESS_KEYS:
+            _fail(f"dimensionless.{k}", "unknown key")
+    for k in ("Re", "rho_ratio", "mu_ratio", "length", "g", "heavy", "light"):
+        if k not in dim:
+            _fail(f"dimensionless.{k}", "required key is missing")
+    if "Eo" in dim and "Bo" in dim:
+        _fail("dimensionless.Bo", "give Eo or Bo, not both (they are the same group)")
+    num = {k: _convert(float, dim[k], f"dimensionless.{k}") for k in ("Re", "rho_ratio", "mu_ratio", "length", "g") }
+    for k, v in num.items():
+        _positive(f"dimensionless.{k}", v)
+    rho_h = _convert(float, dim.get("rho_heavy", 1.0), "dimensionless.rho_heavy")
+    _positive("dimensionless.rho_heavy", rho_h)
+    L, g = num["length"], num["g"]
+    mu_h = rho_h * math.sqrt(g) * L**1.5 / num["Re"]
+    phases = data.get("phase")
+    if not isinstance(phases, list):
+        _fail("phase", "the dimensionless form needs the two [[phase]] tables named by heavy and light")
+    names = {ph.get("name") for ph in phases if isinstance(ph, dict)}
+    for role in ("heavy", "light"):
+        if dim[role] not in names:
+            _fail(f"dimensionless.{role}", f"no [[phase]] named {dim[role]!r}")
+    for ph in phases:
+        for key in ("rho0", "mu"):
+            if key in ph:
+                _fail(f"phase.{ph.get('name')}.{key}", "comes from [dimensionless]; leave it out")
+        if ph.get("name") == dim["heavy"]:
+            ph["rho0"], ph["mu"] = rho_h, mu_h
+        elif ph.get("name") == dim["light"]:
+            ph["rho0"], ph["mu"] = rho_h / num["rho_ratio"], mu_h / num["mu_ratio"]
+    if "gravity" in data:
+        _fail("gravity", "comes from dimensionless.g; leave it out")
+    data["gravity"] = [0.0, -g]
+    eo = dim.get("Eo", dim.get("Bo"))
+    if eo is not None:
+        eo = _convert(float, eo, "dimensionless.Eo")
+        _positive("dimensionless.Eo", eo)
+        st = dict(data.get("surface_tension") or {})
+        if "sigma" in st:
+            _fail("surface_tension.sigma", "comes from dimensionless.Eo; leave it out")
+        st["sigma"] = rho_h * g * L**2 / eo
+        data["surface_tension"] = st
+    return data
+
+
 def case_from_dict(data: dict, source: str = "") -> Case:
     """Build and validate a Case from a plain dict (the parsed TOML)."""
-    data = dict(data)
+    data = _deepcopy(data)
+    if "dimensionless" in data:
+        data = resolve_dimensionless(data)
     if "phase" in data and "phases" in data:
         _fail("phase", "give the phases as [[phase]] tables only")
     raw_phases = data.pop("phase", data.pop("phases", None))
