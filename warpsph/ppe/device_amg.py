@@ -121,6 +121,7 @@ class DeviceAMG:
             lv["dinv"] = wp.zeros(n, dtype=wp.float64, device=device)
             self._diag(lv)
         self.grid_complexity = sum(lv["n"] for lv in self.levels) / self.levels[0]["n"]
+        self.ones = wp.array(np.ones(self.levels[0]["n"]), dtype=wp.float64, device=device)
 
     def _diag(self, lv):
         A = lv["A"]
@@ -156,10 +157,18 @@ class DeviceAMG:
         wp.copy(out, self.levels[0]["x"])
 
 
+def _precondition(M: "DeviceAMG", r: wp.array, z: wp.array, ones: wp.array, n: int) -> None:
+    """z = M r with its constant (null-space) part removed, so CG stays in the range of the singular A."""
+    M.vcycle(r, z)
+    mean = wp.utils.array_inner(z, ones) / n
+    wp.launch(add_scalar, dim=n, inputs=[z, wp.float64(-mean)], device=z.device)
+
+
 def device_pcg(A: DeviceCSR, b: wp.array, x: wp.array, M: DeviceAMG, tol: float, maxiter: int) -> tuple[int, float, bool]:
     """Preconditioned CG on the device; x holds the warm start and the result. Returns (iterations, rel. residual, ok)."""
     dev = b.device
     n = A.n
+    ones = M.ones
     r = wp.zeros(n, dtype=wp.float64, device=dev)
     z = wp.zeros(n, dtype=wp.float64, device=dev)
     p = wp.zeros(n, dtype=wp.float64, device=dev)
@@ -169,7 +178,7 @@ def device_pcg(A: DeviceCSR, b: wp.array, x: wp.array, M: DeviceAMG, tol: float,
     if bnorm == 0.0:
         x.zero_()
         return 0, 0.0, True
-    M.vcycle(r, z)
+    _precondition(M, r, z, ones, n)
     wp.copy(p, z)
     rz = wp.utils.array_inner(r, z)
     it = 0
@@ -186,7 +195,7 @@ def device_pcg(A: DeviceCSR, b: wp.array, x: wp.array, M: DeviceAMG, tol: float,
         res = float(np.sqrt(wp.utils.array_inner(r, r))) / bnorm
         if res <= tol:
             break
-        M.vcycle(r, z)
+        _precondition(M, r, z, ones, n)
         rz_new = wp.utils.array_inner(r, z)
         wp.launch(xpby, dim=n, inputs=[z, wp.float64(rz_new / rz), p], device=dev)
         rz = rz_new
@@ -273,6 +282,15 @@ class DevicePressureSolver:
             rebuilt = True
             more, res, ok = device_pcg(A, b, self.p, self.amg, self.tol, self.maxiter)
             it += more
+        if not ok:
+            # last resort for this step: pyamg's Gauss-Seidel V-cycle on the host (reported as a rebuild)
+            from .solve import PressureSolver
+
+            A_host, b_host = csr_from_system(system)
+            host = PressureSolver(self.tol, 200, precond="amg")
+            p_host, rep = host.solve(sp.csr_matrix(A_host, copy=True), b_host.copy(), self.p.numpy(), np.ones(n))
+            self.p.assign(p_host)
+            it, res, ok = it + rep.iterations, rep.residual, rep.converged
         wp.launch(volumes_f64, dim=n, inputs=[theta], outputs=[self.vol], device=self.device)
         shift = wp.utils.array_inner(self.vol, self.p) / wp.utils.array_inner(self.vol, self.ones)
         wp.launch(subtract_mean_to_f32, dim=n, inputs=[self.p, wp.float64(shift)], outputs=[p_out], device=self.device)
