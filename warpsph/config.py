@@ -142,6 +142,7 @@ class Solver:
     dt_min: float = 1e-12  # a step below this is a collapse and stops the run [s]
     viscous: str = "morris"  # Eq. 13 as Morris: u_ab (r.gradW), or "cleary": (u_ab.r) gradW with xi = 8 (central)
     viscous_transpose: bool = True  # add div(mu grad u^T) where phases' viscosities differ
+    viscous_transpose_density: str = "pair"  # 1/rho of that term: "pair" (2/(rho_a+rho_b), as grad p) or "particle" (1/rho_a)
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
@@ -323,6 +324,8 @@ def validate(case: Case) -> Case:
         _fail("solver.ppe_tol", f"must be below 1, got {s.ppe_tol:g}")
     if s.ppe_maxiter < 1:
         _fail("solver.ppe_maxiter", f"must be >= 1, got {s.ppe_maxiter}")
+    if s.viscous_transpose_density not in ("particle", "pair"):
+        _fail("solver.viscous_transpose_density", f'must be "particle" or "pair", got {s.viscous_transpose_density!r}')
     if s.viscous not in ("morris", "cleary"):
         _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
     if s.ppe_precond not in ("auto", "amg", "lu", "jacobi"):

@@ -6,7 +6,10 @@ in its own process, so it is validated, resumable and writes the usual run folde
 sized to the machine by default (one single-threaded worker per core for CPU points, one per GPU for
 CUDA points), or the cluster at ``--scheduler ADDRESS``. Without Dask installed the points run one
 after another in this process (and the sweep says so). A finished point (its ``final.npz`` exists)
-is skipped; a failed point is recorded with its error and does not stop the others.
+is skipped; a failed point is recorded with its error and does not stop the others. Points run off
+the CPU get ``_device=<device>`` in their folder name, and rows already in ``DIR/sweep.csv`` for points
+not in this invocation are kept: running the same grid with ``--device cpu`` and then ``--device cuda``
+into one folder gives one table and one chart with both devices.
 ``DIR/sweep.csv`` gets one row per point with its parameters, device, particle count, steps, wall
 time and the case's headline errors against its reference.
 """
@@ -56,6 +59,13 @@ def point_name(params: dict) -> str:
 
     name = "_".join(f"{k}={fmt(v)}" for k, v in params.items())
     return re.sub(r"[^A-Za-z0-9_.=+-]", "-", name)
+
+
+def point_folder(params: dict, device: str) -> str:
+    """Folder of a point: its parameters, plus ``_device=cuda`` (etc.) for points run off the CPU, so
+    one sweep folder can hold the same grid on several devices (the CPU-vs-GPU speed-accuracy chart)."""
+    name = point_name(params)
+    return name if device == "cpu" else point_name({**params, "device": device})
 
 
 def run_point(case: str, params: dict, out: str, device: str) -> dict:
@@ -150,7 +160,7 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
     out.mkdir(parents=True, exist_ok=True)
     todo, records = [], []
     for p in points:
-        d = out / point_name(p)
+        d = out / point_folder(p, device)
         if (d / "final.npz").is_file():
             log.info("sweep: %s is complete, skipped", d.name)
             records.append({"params": p, "out": str(d), "device": device, "returncode": 0, "wall_s": _logged_wall(d), "skipped": True})
@@ -183,16 +193,24 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
             except Exception as e:  # metrics without a reference
                 row["error"] = f"no headline errors: {e}"
         rows.append(row)
+    # rows of earlier sweeps into this folder (other grids or devices) stay in sweep.csv
+    done = {r["point"] for r in rows}
+    csv_path = out / "sweep.csv"
+    if csv_path.is_file():
+        with open(csv_path, newline="") as f:
+            rows += [r for r in csv.DictReader(f) if r.get("point") and r["point"] not in done]
     keys_all: list[str] = []
     for r in rows:
         for k in r:
             if k not in keys_all:
                 keys_all.append(k)
-    with open(out / "sweep.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys_all)
+    tmp = csv_path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys_all, restval="")
         w.writeheader()
         w.writerows(rows)
-    return out / "sweep.csv"
+    os.replace(tmp, csv_path)
+    return csv_path
 
 
 def _logged_wall(run_dir: Path | None) -> float:

@@ -1,6 +1,6 @@
 """Time step limits (explicit predictor) and the per-step health check.
 
-dt = min(cfl h / u_max, visc h^2 / nu_max, force sqrt(h / |g|), capillary sqrt(rho_mean h^3 / (2 pi sigma)),
+dt = min(cfl h / u_max, visc h^2 / nu_max (over phase pairs, see effective_nu_max), force sqrt(h / |g|), capillary sqrt(rho_mean h^3 / (2 pi sigma)),
 dt_max), each coefficient from ``[solver]``; the limiting one is reported. u_max includes the wall
 speeds, so a case that starts at rest with moving walls (Couette) gets a sensible first step.
 The capillary limit follows Brackbill et al. (1992) / Morris (2000), with rho_mean the mean of the
@@ -45,6 +45,24 @@ def reduce_speed_and_check(
         where[0] = i
 
 
+def effective_nu_max(case: Case) -> float:
+    """Largest kinematic viscosity the viscous operator (Eq. 13) applies to any particle [m^2/s].
+
+    A pair (a, b) contributes m_b / (rho_a rho_b) * 4 mu_a mu_b / (mu_a + mu_b) = V_b * 2 mu_ab / rho_a
+    with mu_ab = 2 mu_a mu_b / (mu_a + mu_b) the harmonic mean: across an interface the light particle
+    a feels mu_ab / rho_a, which can exceed every phase's own mu / rho. Hysing TC2 (rho 1000/1, mu 10/0.1)
+    has mu_ab / rho_bubble = 0.198 m^2/s against max(mu / rho) = 0.1: a limit built from the phases
+    alone let the explicit viscous update run at twice its stable step (docs/stability.md).
+    """
+    nu = 0.0
+    for a in case.phases:
+        for b in case.phases:
+            mu_a, mu_b = case.phase_mu(a), case.phase_mu(b)
+            if mu_a + mu_b > 0:
+                nu = max(nu, 2.0 * mu_a * mu_b / (mu_a + mu_b) / a.rho0)
+    return nu
+
+
 class TimeStepper:
     def __init__(self, case: Case, fluid_count: int, device):
         s = case.solver
@@ -52,9 +70,8 @@ class TimeStepper:
         h = case.h
         self.device = device
         self.fluid_count = fluid_count
-        nus = [case.phase_mu(ph) / ph.rho0 for ph in case.phases]
         self.fixed: dict[str, float] = {}
-        nu_max = max(nus) if nus else 0.0
+        nu_max = effective_nu_max(case)
         if nu_max > 0:
             self.fixed["viscous"] = s.visc * h * h / nu_max
         g = math.hypot(*case.gravity)

@@ -10,6 +10,12 @@ field but not at an interface; it is added in the difference form
 (1/rho_a) sum_b V_b (mu_b G_b^T - mu_a G_a^T) . grad_a W_ab, G the velocity gradient (one more
 neighbour pass, run only in scenes whose phases have different mu). Without it the Hysing TC1
 bubble rose ~9 % too fast at t = 1 at both dx = 1/40 and 1/80 (docs/validation.md).
+The 1/rho in front of that sum is taken over the pair, 2/(rho_a + rho_b), exactly as in the pressure
+gradient (``solver.viscous_transpose_density = "pair"``, the default). With 1/rho_a ("particle") a gas
+particle beside the liquid feels mu_liquid / rho_gas: 10 m^2/s in Hysing TC2, 50 times any limit the
+explicit step can honour, and TC2 blew up at t = 0.07 s (dx = 1/40) from the bubble's lower flank;
+with the pair density it runs (docs/stability.md §3). On TC1 at dx = 1/40 "pair" also moved v_max and
+c_min closer to the benchmark (+1.8 % and -1.2 % against +3.3 % and -1.8 %).
 
 ``solver.viscous = "morris"`` reads "u_ab r_ab ... grad W" as u_ab (r_ab . grad W) (Morris
 et al. 1997); ``"cleary"`` reads it as (u_ab . r_ab) grad W with the factor xi = 2(d + 2) = 8 that makes it (mu/rho)(lap u + 2 grad div u) in 2D
@@ -103,7 +109,10 @@ def predict_velocity(
                 vab = vi - v[j]
                 coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0)
                 if transpose != 0:  # div(mu grad u^T), the stress part a viscosity jump adds
-                    acc += (m[j] / (rho_i * rho[j])) * ((phase_mu[phase[j]] * wp.transpose(grad_v[j]) - gt_i) * gw)
+                    w_t = m[j] / (rho_i * rho[j])  # transpose = 1: (1/rho_a) V_b
+                    if transpose == 2:  # pair density, as the pressure gradient: 2/(rho_a + rho_b) V_b
+                        w_t = m[j] / rho[j] * 2.0 / (rho_i + rho[j])
+                    acc += w_t * ((phase_mu[phase[j]] * wp.transpose(grad_v[j]) - gt_i) * gw)
             else:
                 vab = wall_relative_velocity(vi, r, tag[j], n_wall[j], d_wall[j], v_wall[j], prm)
                 coef = prm.wall_volume / rho_i * 2.0 * mu_i
