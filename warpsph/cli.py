@@ -67,8 +67,11 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--device", default="cpu")
     sw.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores, or GPUs for CUDA)")
-    pl = sub.add_parser("plot", help="metric curves against reference data", description="Plot a run's metrics against the case's reference data.")
-    pl.add_argument("run_dir")
+    pl = sub.add_parser("plot", help="metric curves against reference data",
+                        description="Plot a run's metrics against the case's reference data; a sweep folder gets the "
+                                    "speed-accuracy and convergence chart; several run folders are overlaid in one plot.")
+    pl.add_argument("run_dir", nargs="+", help="a run folder, a sweep folder, or several run folders to overlay")
+    pl.add_argument("--out", default=None, help="with several folders: where the overlay PNGs go (default: the first folder's plots/)")
     return p
 
 
@@ -179,10 +182,14 @@ def cmd_render(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .plot import PlotError, plot_run
+    from .plot import PlotError, plot_compare, plot_run
 
     try:
-        paths = plot_run(Path(args.run_dir))
+        if len(args.run_dir) == 1:
+            paths = plot_run(Path(args.run_dir[0]))
+        else:
+            out = Path(args.out) if args.out else Path(args.run_dir[0]) / "plots"
+            paths = plot_compare([Path(d) for d in args.run_dir], out)
     except PlotError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE

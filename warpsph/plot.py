@@ -178,6 +178,73 @@ def plot_couette(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
     return out
 
 
+def _run_label(run_dir: Path, resolved: dict) -> str:
+    prov = resolved.get("provenance")
+    dev = prov.get("device", "") if isinstance(prov, dict) else ""
+    return f"{Path(run_dir).name}: dx = {resolved['dx']:.4g}" + (f" ({dev})" if dev else "")
+
+
+def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
+    """Overlay the metric curves of several runs (a resolution study, on/off variants) over the reference."""
+    plt = _mpl()
+    runs = []
+    for d in run_dirs:
+        d = Path(d)
+        if not (d / "metrics.csv").is_file():
+            raise PlotError(f"{d}: no metrics.csv")
+        runs.append((d, read_metrics(d), read_resolved(d)))
+    out: list[Path] = []
+    bubbles = [r for r in runs if "y_c" in r[1]]
+    if bubbles:
+        from .reference import hysing_series
+
+        case = hysing_case_of(bubbles[0][2])
+        ref = hysing_series(case)
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+        for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
+            ax.plot(ref["t"], ref[key], "k-", lw=2, label=f"MooNMD (Hysing case {case})")
+            for d, m, res in bubbles:
+                ax.plot(m["t"], m[key], "-", lw=1.2, label=_run_label(d, res))
+            ax.set_xlabel("t [s]")
+            ax.set_ylabel(name)
+            ax.grid(alpha=0.3)
+        axes[1].legend(fontsize=7)
+        out.append(_save(fig, Path(out_dir) / "compare_bubble.png"))
+        plt.close(fig)
+    tips = [r for r in runs if "y_tip" in r[1]]
+    if tips:
+        from .reference import layzer_tip
+
+        ref = layzer_tip()
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
+        for d, m, res in tips:
+            ax.plot(m["t"], m["y_tip"], "-", lw=1.2, label=_run_label(d, res))
+        ax.set_xlabel("t* = t sqrt(g/H)")
+        ax.set_ylabel("highest point of the light fluid [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        out.append(_save(fig, Path(out_dir) / "compare_rt_tip.png"))
+        plt.close(fig)
+    dis = [r for r in runs if "min_pair_dx" in r[1]]
+    if dis:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        for d, m, res in dis:
+            axes[0].plot(m["t"], m["min_pair_dx"], "-", label=_run_label(d, res))
+            axes[1].plot(m["t"], m["theta_spread"], "-", label=_run_label(d, res))
+        axes[0].set_ylabel("minimum pair distance / dx")
+        axes[1].set_ylabel("spread of the number density (std / mean)")
+        for ax in axes:
+            ax.set_xlabel("t [s]")
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=7)
+        out.append(_save(fig, Path(out_dir) / "compare_disorder.png"))
+        plt.close(fig)
+    if not out:
+        raise PlotError("none of the runs has a metric with reference data (bubble, y_tip) or disorder to compare")
+    return out
+
+
 def plot_run(run_dir: Path) -> list[Path]:
     run_dir = Path(run_dir)
     if (run_dir / "sweep.csv").is_file():

@@ -1,0 +1,41 @@
+"""Regression tests for the findings of docs/stability.md (each cheap; the studies themselves are longer runs)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from warpsph.config import load_case
+from warpsph.simulation import Simulation
+from warpsph.timestep import effective_nu_max
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+G = 0.98  # Hysing's gravity [m/s^2]
+
+
+def _tc2_speed(mode: str, t: float = 0.1) -> float:
+    case = load_case(CASES / "bubble_hysing_tc2.toml", ["dx=0.05", f"t_end={t}", f'solver.viscous_transpose_density="{mode}"'])
+    sim = Simulation(case, "cpu")
+    sim.advance_to(t)
+    v = sim.fields()["v"][: sim.state.fluid_count]
+    assert np.all(np.isfinite(v))
+    return float(np.linalg.norm(v, axis=1).max())
+
+
+def test_density_ratio_1000_transpose_stress_pair_density():
+    """Hysing TC2 (rho 1000/1) from rest: no particle may outrun a massless bubble's added-mass bound
+    2 g t (a bubble in an inviscid liquid accelerates at most at 2 g). With the transpose viscous stress
+    divided by the gas particle's own density (1/rho_a, "particle") gas particles beside the liquid feel
+    mu_liquid / rho_gas = 10 m^2/s and break the bound several times over (at dx = 1/40 the run blew up
+    at t = 0.07-0.1 s); with the pair density 2/(rho_a + rho_b) (the default) they stay inside it."""
+    bound = 2.0 * G * 0.1
+    assert _tc2_speed("pair") < bound
+    assert _tc2_speed("particle") > 2.0 * bound
+
+
+def test_viscous_limit_counts_interface_pairs():
+    """The viscous dt limit uses the largest mu_ab / rho_a over phase pairs, not only each phase's mu / rho."""
+    tc2 = load_case(CASES / "bubble_hysing_tc2.toml")
+    assert effective_nu_max(tc2) == pytest.approx(2 * 10 * 0.1 / 10.1 / 1.0)  # 0.198 > max(mu/rho) = 0.1
+    one = load_case(CASES / "couette.toml")
+    assert effective_nu_max(one) == pytest.approx(0.0321)
