@@ -13,9 +13,9 @@ stage() {  # stage NEED_SECONDS command...
   local need=$1; shift
   if [ "$(left)" -gt "$need" ]; then timeout "$(left)" "$@"; echo "stage exit $? after $(( $(date +%s) - start )) s: $*"; else echo "skipped (time): $*"; fi
 }
-stage 30 python3 -m warpsph sweep cases/bubble_hysing_tc1.toml --out "$OUT/sweep_tc1" --grid dx=1/40 --device cuda
 stage 30 python3 -m warpsph sweep cases/couette.toml --out "$OUT/sweep_couette" --grid dx=0.05,0.025,0.0125 --device cuda
 stage 200 python3 -m warpsph sweep cases/bubble_hysing_tc1.toml --out "$OUT/sweep_tc1" --grid dx=1/160 --device cuda
+stage 30 python3 -m warpsph sweep cases/bubble_hysing_tc1.toml --out "$OUT/sweep_tc1" --grid dx=1/40 --device cuda
 stage 60 python3 -m warpsph sweep cases/bubble_hysing_tc1.toml --out "$OUT/sweep_tc1" --grid dx=1/80 --device cuda
 find "$OUT" -name "*.npz" -path "*checkpoints*" -delete
 cat "$OUT"/sweep_tc1/sweep.csv "$OUT"/sweep_couette/sweep.csv 2>/dev/null | cut -c1-200

@@ -64,6 +64,19 @@ def bubble_summary(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.nda
     return out
 
 
+TC2_V_SPLIT = 1.45  # [s] MooNMD's v_c minimum between TC2's two maxima (0.2218 m/s at t = 1.4489 s)
+
+
+def two_peaks(t: np.ndarray, v_c: np.ndarray, t_split: float = TC2_V_SPLIT) -> dict[str, float]:
+    """TC2's two rise-velocity maxima: the largest v_c before and after t_split."""
+    out = {}
+    for k, sel in ((1, t <= t_split), (2, t > t_split)):
+        if sel.sum() >= 2:
+            out[f"t_v_max{k}"], out[f"v_max{k}"] = _peak(t[sel], v_c[sel])
+    return out
+
+
 def bubble_errors(summary: dict[str, float], ref: dict[str, float] = HYSING_TC1) -> dict[str, float]:
-    """Relative errors (signed) of y_c(3), v_max and c_min against TP2D."""
-    return {f"err_{k}": (summary[k] - ref[k]) / ref[k] for k in ("y_c_3", "v_max", "c_min") if k in ref and k in summary}
+    """Relative errors (signed) of y_c(3), v_max (TC2: v_max1, v_max2) and c_min against TP2D."""
+    keys = ("y_c_3", "v_max", "c_min", "v_max1", "v_max2")
+    return {f"err_{k}": (summary[k] - ref[k]) / ref[k] for k in keys if k in ref and k in summary}

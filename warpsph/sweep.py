@@ -100,7 +100,7 @@ def _toml(v) -> str:
 def headline_errors(run_dir: Path) -> dict[str, float]:
     """The case's headline errors against its reference, from its metrics.csv."""
     from .plot import hysing_case_of, read_metrics, read_resolved
-    from .reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, layzer_tip
+    from .reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, layzer_tip, two_peaks
 
     m = read_metrics(run_dir)
     res = read_resolved(run_dir)
@@ -110,6 +110,8 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
     if "y_c" in m:
         s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"], t_end=min(3.0, float(m["t"][-1])))
         ref = HYSING_TC1 if hysing_case_of(res) == 1 else HYSING_TC2
+        if ref is HYSING_TC2:
+            s.update(two_peaks(m["t"], m["v_c"]))
         out.update({k: abs(v) for k, v in bubble_errors(s, ref).items()})
         out.update(s)
     if "y_tip" in m:
