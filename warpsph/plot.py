@@ -102,7 +102,7 @@ def _final_interface(run_dir: Path, resolved: dict):
 
     pvd = Path(run_dir) / "run.pvd"
     if not pvd.is_file() or not have_pyvista():
-        return None
+        return _final_npz_interface(run_dir, resolved)
     import pyvista as pv
 
     t, name = read_pvd(pvd)[-1]
@@ -113,6 +113,24 @@ def _final_interface(run_dir: Path, resolved: dict):
     x = np.asarray(mesh.points)[tag == 0, :2]
     col = np.asarray(mesh.point_data["color"])[tag == 0]
     return t, interface_lines(x, col, resolved["domain"]["lower"], resolved["domain"]["upper"], 0.5 * resolved["dx"])
+
+
+def _final_npz_interface(run_dir: Path, resolved: dict):
+    """Run folders without VTK frames (--no-vtk, sweeps): the 0.5 contour of the raw phase indicator of
+    final.npz (1 in the heaviest phase), linearly interpolated between particles (within dx/2 of the
+    smoothed-colour contour)."""
+    from .render import interface_lines
+
+    f = Path(run_dir) / "final.npz"
+    phases = resolved.get("phase", [])
+    if not f.is_file() or len(phases) < 2:
+        return None
+    d = np.load(f)
+    heavy = int(np.argmax([ph["rho0"] for ph in phases]))
+    fluid = d["tag"] == 0
+    col = (d["phase"][fluid] == heavy).astype(float)
+    t = float(d["t"]) if "t" in d else float(resolved.get("t_end", 0.0))
+    return t, interface_lines(d["x"][fluid], col, resolved["domain"]["lower"], resolved["domain"]["upper"], 0.5 * resolved["dx"])
 
 
 def plot_rt(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
@@ -210,6 +228,25 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
             ax.grid(alpha=0.3)
         axes[1].legend(fontsize=7)
         out.append(_save(fig, Path(out_dir) / "compare_bubble.png"))
+        plt.close(fig)
+        from .reference import hysing_shape
+
+        fig, ax = plt.subplots(figsize=(5, 6))
+        ref_pts = hysing_shape(case)
+        ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
+        for d, m, res in bubbles:
+            shape = _final_interface(d, res)
+            if shape is None:
+                continue
+            color = None
+            for k, ln in enumerate(shape[1]):
+                line = ax.plot(ln[:, 0], ln[:, 1], "-", lw=1.0, color=color, label=f"{_run_label(d, res)}, t = {shape[0]:.3g}" if k == 0 else None)[0]
+                color = line.get_color()
+        ax.set_aspect("equal")
+        ax.set_xlim(0, 1)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15))
+        ax.set_title("bubble shape")
+        out.append(_save(fig, Path(out_dir) / "compare_shape.png"))
         plt.close(fig)
     tips = [r for r in runs if "y_tip" in r[1]]
     if tips:
