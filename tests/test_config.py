@@ -63,6 +63,8 @@ def test_unknown_key_named(bad, key):
     ({"phase": [{"name": "a", "rho0": 1, "fill": "everywhere"}]}, "phase[0].fill"),
     ({"solver": {"ppe_amg": "gmres"}}, "solver.ppe_amg"),
     ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
+    ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517
+    ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),
     ({"metrics": ["speed"]}, "metrics[0]"),
     ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
     ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),

@@ -18,8 +18,8 @@ def run_cli(*args, **kw):
 
 
 @pytest.mark.parametrize("sets, expect", [
-    # an explicit viscous step 30x its limit: particles fly through the walls (or fields turn non-finite)
-    (["solver.visc=4.0", "solver.cfl=50", "t_end=0.5"], ("outside the fluid box", "non-finite")),
+    # a body-force step 200x its limit (solver.visc above its stability limit is refused at load instead)
+    (["gravity=[0.0, -1e5]", "solver.force=50", "t_end=0.5"], ("outside the fluid box", "non-finite")),
     (["solver.ppe_maxiter=1", "solver.ppe_tol=1e-14", "solver.ppe_precond=\"jacobi\""], ("PPE did not reach",)),
     (["solver.dt_min=1.0"], ("fell below solver.dt_min",)),
 ])

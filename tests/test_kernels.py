@@ -75,3 +75,25 @@ def test_gradient_consistency(device):
     G = g.numpy().astype(float)
     M = dx * dx * np.einsum("bi,bj->ij", -r_ab, G)
     assert np.allclose(M, np.eye(2), atol=2e-3)
+
+
+def test_viscous_stability_limit_of_the_lattice_laplacian():
+    """config.VISC_STABLE is below 2 / (lambda_max h^2) of Morris' Laplacian on a lattice (forward Euler)."""
+    from warpsph.config import VISC_STABLE
+
+    def dw(r, h):  # dW/dr of the quintic spline, numpy copy of kernels.dw_quintic
+        q = r / h
+        d = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
+        return 7.0 / (478.0 * np.pi * h**3) * d
+
+    for hf in (0.9, 1.0, 1.5, 2.0):
+        h, n = hf, 7
+        i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
+        rx, ry = i.ravel().astype(float), j.ravel().astype(float)
+        r = np.hypot(rx, ry)
+        m = (r > 0) & (r < 3 * h)
+        rx, ry, r = rx[m], ry[m], r[m]
+        f = -dw(r, h) * r / (r * r + 1e-4 * h * h)
+        k = np.linspace(0, np.pi, 33)
+        lam = max(np.sum(2 * f * (1 - np.cos(a * rx + b * ry))) for a in k for b in k)
+        assert VISC_STABLE < 2.0 / (lam * h * h) < 0.6

@@ -296,6 +296,14 @@ def _finite_vec(path: str, v: tuple[float, ...]) -> None:
         _fail(path, f"must be finite, got {list(v)}")
 
 
+# Forward-Euler stability of the viscous update u* = u + dt nu L u (Eq. 12-13) needs dt nu lambda_max <= 2,
+# lambda_max the largest eigenvalue of Morris' Laplacian. On a square lattice its symbol is
+# sum_b 2 V_b (-W'(r_b) / r_b) (1 - cos k.r_b); its maximum over k gives lambda_max h^2 = 3.84-3.87 for
+# h = 0.9 ... 2 dx (tests/test_kernels.py recomputes it), i.e. nu dt / h^2 <= 0.517. Measured on Couette at
+# 20 across (docs/stability.md): stable at 0.49, garbage from the first output at 0.73.
+VISC_STABLE = 0.5
+
+
 def validate(case: Case) -> Case:
     """Range- and consistency-check a case; raise CaseError naming the first bad key."""
     d = case.domain
@@ -316,6 +324,9 @@ def validate(case: Case) -> Case:
         if key == "dt_max" and val == math.inf:
             continue
         _positive(f"solver.{key}", val)
+    if s.visc > VISC_STABLE:
+        _fail("solver.visc", f"{s.visc:g} is above {VISC_STABLE:g}, the explicit viscous update's stability limit "
+              "(nu dt / h^2 <= 0.517 for the quintic kernel; docs/stability.md section 2)")
     if s.h_factor < 0.5 or s.h_factor > 2.0:
         _fail("solver.h_factor", f"must lie in [0.5, 2] (h relative to dx), got {s.h_factor:g}")
     if s.beta_max < 1.0:
