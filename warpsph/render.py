@@ -65,15 +65,21 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
     w = size[0]
     aspect = (hi[1] - lo[1] + 8 * dx) / (hi[0] - lo[0] + 8 * dx)
     hgt = size[1] or int(min(1600, max(400, w * aspect * 0.9 + 60)))
-    p = pv.Plotter(off_screen=True, window_size=(int(w * 0.9 / max(aspect, 1.0) + 260) if aspect > 1 else w, hgt))
-    p.set_background("white")
+    # the domain fills the left ~80 % of the window, the colour bar sits in the strip to its right
+    scale = 0.5 * (hi[1] - lo[1] + 8 * dx) * 1.04  # half the visible height [m]
+    ppm = hgt / (2.0 * scale)  # pixels per metre
+    dom_px = (hi[0] - lo[0] + 8 * dx) * ppm
+    win_w = int(dom_px / 0.8) + 20
+    p = pv.Plotter(off_screen=True, window_size=(win_w, hgt))
     pts_px = max(2.0, 0.8 * hgt / ((hi[1] - lo[1]) / dx + 8))
     cmap = "coolwarm" if field == "phase" else "viridis"
     kw = dict(scalars=scalars[tag == 0], cmap=cmap, point_size=pts_px, render_points_as_spheres=False,
-              scalar_bar_args={"title": title, "color": "black", "vertical": True, "position_x": 0.85, "position_y": 0.2, "height": 0.6})
+              scalar_bar_args={"title": title, "color": "black", "vertical": True, "position_x": (dom_px + 15) / win_w,
+                                "position_y": 0.25, "height": 0.5, "width": min(0.08, 40 / win_w)})
     if field == "phase":
         kw["clim"] = [0, max(nphase - 1, 1)]
         kw["n_colors"] = max(nphase, 2)
+        kw["scalar_bar_args"].update({"n_labels": max(nphase, 2), "fmt": "%.0f"})
     p.add_points(fluid.points, **kw)
     if walls is not None and walls.n_points:
         p.add_points(walls.points, color="gray", point_size=pts_px, render_points_as_spheres=False)
@@ -86,10 +92,11 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
     p.add_text(f"t = {t:.3f} s", position="upper_left", color="black", font_size=12)
     p.view_xy()
     p.camera.parallel_projection = True
-    cx, cy = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
-    p.camera.focal_point = (cx + 0.06 * (hi[0] - lo[0]), cy, 0.0)
-    p.camera.position = (cx + 0.06 * (hi[0] - lo[0]), cy, 10.0)
-    p.camera.parallel_scale = 0.5 * (hi[1] - lo[1] + 8 * dx) * 1.02
+    cy = 0.5 * (lo[1] + hi[1])
+    cx = lo[0] - 4 * dx - 10 / ppm + 0.5 * win_w / ppm  # the domain's left edge 10 px from the window's
+    p.camera.focal_point = (cx, cy, 0.0)
+    p.camera.position = (cx, cy, 10.0)
+    p.camera.parallel_scale = scale
     png.parent.mkdir(parents=True, exist_ok=True)
     tmp = png.with_name(f".{png.stem}.tmp.png")
     p.screenshot(str(tmp))

@@ -1,0 +1,44 @@
+"""Slow physics validations (`make validate`): the benchmark cases at dx = 1/40 against their references.
+
+Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80; the 1/40 runs meet them too,
+measured 2026-12-13: TC1 y_c(3) -0.28 %, v_max +1.8 %, c_min -1.2 %; TC2 y_c(3) +0.32 %, first v_c maximum
++0.2 %). A change of formulation that moves a headline quantity past them fails here.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from warpsph.config import load_case
+from warpsph.reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, two_peaks
+from warpsph.simulation import Simulation
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def _series(case_file, overrides=()):
+    sim = Simulation(load_case(CASES / case_file, list(overrides)), "cpu")
+    rows = [sim.metrics() | {"t": 0.0}]
+    every = sim.case.output_every
+    k = 0
+    while sim.t < sim.case.t_end - 1e-9:
+        k += 1
+        sim.advance_to(min(k * every, sim.case.t_end))
+        rows.append(sim.metrics() | {"t": sim.t})
+    return {key: np.array([r[key] for r in rows]) for key in rows[0]}, sim
+
+
+@pytest.mark.slow
+def test_hysing_tc1_dx40():
+    m, _ = _series("bubble_hysing_tc1.toml")
+    e = bubble_errors(bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]), HYSING_TC1)
+    assert abs(e["err_y_c_3"]) <= 0.01 and abs(e["err_v_max"]) <= 0.03 and abs(e["err_c_min"]) <= 0.02, e
+
+
+@pytest.mark.slow
+def test_hysing_tc2_dx40_density_ratio_1000():
+    m, _ = _series("bubble_hysing_tc2.toml")
+    s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]) | two_peaks(m["t"], m["v_c"])
+    e = bubble_errors(s, HYSING_TC2)
+    assert abs(e["err_y_c_3"]) <= 0.01 and abs(e["err_v_max1"]) <= 0.03, e
