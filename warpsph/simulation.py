@@ -60,10 +60,6 @@ def resolve_device(name: str | None) -> str:
     raise ValueError(f"--device {name}: expected cpu, cuda or cuda:N")
 
 
-def s_visc_pair(case: Case) -> bool:
-    return case.solver.viscous_transpose_density == "pair"
-
-
 class Simulation:
     """A case set up on a device, ready to ``run()``; fields readable with ``fields()``."""
 
@@ -84,7 +80,8 @@ class Simulation:
         self.accel_extra = wp.zeros(nf, dtype=wp.vec2, device=dev)
         mus = {case.phase_mu(ph) for ph in case.phases}
         self.viscosity_jump = len(mus) > 1 and case.solver.viscous_transpose  # the transpose stress term
-        self.transpose_mode = 0 if not self.viscosity_jump else (2 if s_visc_pair(case) else 1)
+        # 0: no transpose stress; 1: divided by rho_a; 2: by the pair density (viscosity.predict_velocity)
+        self.transpose_mode = 0 if not self.viscosity_jump else (2 if case.solver.viscous_transpose_density == "pair" else 1)
         self.grad_v = wp.zeros(nf if self.viscosity_jump else 1, dtype=wp.mat22, device=dev)
         self.dt_array = wp.zeros(1, dtype=float, device=dev)
         self.neighbors = NeighborList(n, nf, self.params, dev)
