@@ -1,6 +1,6 @@
 """Summarise Hysing bubble run folders against TP2D: y_c(3), v_c,max (time), c_min (time), errors, wall time.
 
-Usage: python benchmarks/bubble_summary.py RUN_DIR [RUN_DIR ...]
+Usage: python benchmarks/bubble_summary.py [--markdown] RUN_DIR [RUN_DIR ...]
 """
 
 import re
@@ -11,7 +11,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from warpsph.plot import hysing_case_of, read_metrics  # noqa: E402
-from warpsph.reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary  # noqa: E402
+from warpsph.reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, two_peaks  # noqa: E402
 
 
 def wall_time(run: Path) -> str:
@@ -20,13 +20,30 @@ def wall_time(run: Path) -> str:
     return f"{m[-1][1]} s ({m[-1][0]} steps, {m[-1][2]})" if m else "unfinished"
 
 
-for arg in sys.argv[1:]:
+def fmt(s: dict, e: dict, key: str, t_key: str | None = None) -> str:
+    if key not in s:
+        return "—"
+    txt = f"{s[key]:.4f}" + (f" ({100 * e['err_' + key]:+.2f} %)" if "err_" + key in e else "")
+    return txt + (f" at {s[t_key]:.3f}" if t_key else "")
+
+
+markdown = "--markdown" in sys.argv
+for arg in [a for a in sys.argv[1:] if a != "--markdown"]:
     run = Path(arg)
     res = tomllib.loads((run / "resolved.toml").read_text())
     m = read_metrics(run)
     case = hysing_case_of(res)
     s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"])
+    if case == 2:
+        s.update(two_peaks(m["t"], m["v_c"]))
     e = bubble_errors(s, HYSING_TC1 if case == 1 else HYSING_TC2)
-    print(f"{run.name}: dx = {res['dx']:.5g}, t_last = {m['t'][-1]:.3f}: y_c(3) = {s['y_c_3']:.4f} ({100 * e['err_y_c_3']:+.2f} %), "
-          f"v_max = {s['v_max']:.4f} at {s['t_v_max']:.3f} ({100 * e.get('err_v_max', float('nan')):+.2f} %), "
-          f"c_min = {s['c_min']:.4f} at {s['t_c_min']:.3f} ({100 * e.get('err_c_min', float('nan')):+.2f} %), wall {wall_time(run)}")
+    prov = res.get("provenance", {})
+    dev = prov.get("device_name") or prov.get("device", "?")
+    n = round((res["domain"]["upper"][0] - res["domain"]["lower"][0]) / res["dx"])
+    if markdown:
+        peaks = [fmt(s, e, "v_max", "t_v_max")] if case == 1 else [fmt(s, e, "v_max1", "t_v_max1"), fmt(s, e, "v_max2", "t_v_max2")]
+        print(f"| 1/{n} | {dev} | {fmt(s, e, 'y_c_3')} | " + " | ".join(peaks) + f" | {fmt(s, e, 'c_min', 't_c_min')} | {wall_time(run)} | {prov.get('started', '')[:10]} |")
+    else:
+        print(f"{run.name}: dx = {res['dx']:.5g}, t_last = {m['t'][-1]:.3f}: y_c(3) = {s['y_c_3']:.4f} ({100 * e['err_y_c_3']:+.2f} %), "
+              f"v_max = {s['v_max']:.4f} at {s['t_v_max']:.3f} ({100 * e.get('err_v_max', float('nan')):+.2f} %), "
+              f"c_min = {s['c_min']:.4f} at {s['t_c_min']:.3f} ({100 * e.get('err_c_min', float('nan')):+.2f} %), wall {wall_time(run)}")

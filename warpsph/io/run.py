@@ -11,6 +11,7 @@ import io
 import logging
 import os
 import platform
+from datetime import datetime, timezone
 import subprocess
 from pathlib import Path
 
@@ -51,6 +52,7 @@ def provenance(device: str) -> dict:
         "python": platform.python_version(),
         "device": device,
         "host": platform.node(),
+        "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
     commit = git_commit()
     if commit:
