@@ -35,6 +35,19 @@ def test_sweep_local_cluster(tmp_path):
     assert r2.returncode == 0, r2.stderr
     assert r2.stderr.count("skipped") == 4
     assert before == {d.name: (d / "final.npz").stat().st_mtime_ns for d in out.iterdir() if d.is_dir()}
+    # a sweep of another grid (or device) into the same folder keeps the earlier rows
+    r3 = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out),
+                         "--grid", "dx=1/20", "--grid", "t_end=0.01"], capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert r3.returncode == 0, r3.stderr
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert len(rows) == 5 and len({row["point"] for row in rows}) == 5
+
+
+def test_point_folder_names_the_device():
+    from warpsph.sweep import point_folder
+
+    assert point_folder({"dx": 0.025}, "cpu") == "dx=0.025"
+    assert point_folder({"dx": 0.025}, "cuda:0") == "dx=0.025_device=cuda-0"
 
 
 def test_sweep_bad_grid(tmp_path):
