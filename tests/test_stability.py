@@ -39,3 +39,22 @@ def test_viscous_limit_counts_interface_pairs():
     assert effective_nu_max(tc2) == pytest.approx(2 * 10 * 0.1 / 10.1 / 1.0)  # 0.198 > max(mu/rho) = 0.1
     one = load_case(CASES / "couette.toml")
     assert effective_nu_max(one) == pytest.approx(0.0321)
+
+
+def _rt_closest_pair(shifting: bool, t: float = 1.5) -> float:
+    case = load_case(CASES / "rayleigh_taylor.toml", ["dx=0.05", f"t_end={t}", f"shifting.enabled={str(shifting).lower()}"])
+    sim = Simulation(case, "cpu")
+    sim.advance_to(t)
+    return sim.check_order()
+
+
+def test_shifting_keeps_rayleigh_taylor_ordered(caplog):
+    """Without shifting the projection clusters particles (RT at dx = 0.01: closest pair 0.17 dx at t* = 2,
+    time-step collapse at t* = 4.87); with Xu's shifting the closest pair stays above half a spacing.
+    The clustering is reported as a warning long before the run fails."""
+    import logging
+
+    with caplog.at_level(logging.WARNING, logger="warpsph"):
+        assert _rt_closest_pair(False) < 0.25
+    assert any("particles are clustering" in r.message for r in caplog.records)
+    assert _rt_closest_pair(True) > 0.5

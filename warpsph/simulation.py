@@ -27,6 +27,7 @@ from .surface_tension import Interface
 from .timestep import BAD_NONFINITE, TimeStepper
 
 log = logging.getLogger("warpsph")
+ORDER_WARN = 0.25  # closest fluid pair / dx below which a run warns of particle clustering
 
 
 class SimulationError(RuntimeError):
@@ -110,6 +111,7 @@ class Simulation:
         self.t = 0.0
         self.steps = 0
         self.last_report: StepReport | None = None
+        self._order_warned = float("inf")
         self.u_max = 0.0
 
     def _params(self, arrays) -> SphParams:
@@ -212,6 +214,27 @@ class Simulation:
             if on_step is not None:
                 on_step(self, rep)
 
+    def check_order(self) -> float:
+        """Closest fluid pair / dx; warns (once, then each time it halves) below ORDER_WARN.
+
+        Without shifting the projection method clusters particles along streamlines until voids open
+        and the time step collapses (Rayleigh-Taylor at dx = 0.01: closest pair 0.17 dx at t* = 2, the run
+        stopped at t* = 4.87; docs/stability.md section 1). The warning comes long before the stop.
+        """
+        from scipy.spatial import cKDTree
+
+        x = self.state.x.numpy()[: self.state.fluid_count]
+        if len(x) < 2:
+            return float("inf")
+        d, _ = cKDTree(x).query(x, k=2)
+        q = float(d[:, 1].min() / self.case.dx)
+        if q < ORDER_WARN and q < 0.5 * self._order_warned:
+            self._order_warned = q
+            hint = "particle shifting is off (shifting.enabled)" if self.shifting is None else "consider a smaller time step"
+            log.warning("t = %.4g s: particles are clustering (closest pair %.3g dx); results degrade and the time step "
+                        "may collapse: %s; docs/stability.md section 1", self.t, q, hint)
+        return q
+
     def metrics(self) -> dict[str, float]:
         return metrics_mod.evaluate(self, self.case.metrics)
 
@@ -228,6 +251,7 @@ class Simulation:
             if target <= self.t:
                 continue
             self.advance_to(target, on_step=progress)
+            self.check_order()
             if writer is not None:
                 writer.output(self)
         wall = time.perf_counter() - t0
