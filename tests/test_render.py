@@ -49,3 +49,29 @@ def test_plot_bubble(bubble_run):
     assert r.returncode == 0, r.stderr
     names = {Path(p).name for p in r.stdout.split()}
     assert {"bubble_metrics.png", "bubble_shape.png"} <= names
+
+
+def test_plot_overlays_several_runs(tmp_path):
+    """`warpsph plot A B --out D` overlays two runs' curves over the reference; a missing folder exits 2."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+
+    def cli(*a):
+        return subprocess.run([sys.executable, "-m", "warpsph", *a], capture_output=True, text=True, cwd=root, timeout=600)
+
+    runs = []
+    for shift in ("true", "false"):
+        out = tmp_path / f"rt_{shift}"
+        r = cli("run", "cases/rayleigh_taylor.toml", "--dx", "0.1", "--t-end", "0.3", "--out", str(out), "--quiet", "--no-vtk",
+                "--set", f"shifting.enabled={shift}")
+        assert r.returncode == 0, r.stderr
+        runs.append(str(out))
+    r = cli("plot", *runs, "--out", str(tmp_path / "cmp"))
+    assert r.returncode == 0, r.stderr
+    for name in ("compare_rt_tip.png", "compare_disorder.png"):
+        assert (tmp_path / "cmp" / name).stat().st_size > 5000
+    bad = cli("plot", runs[0], str(tmp_path / "nope"), "--out", str(tmp_path / "cmp2"))
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
