@@ -90,15 +90,20 @@ def y_tip(sim, f) -> dict[str, float]:
     return {"y_tip": float(f["x"][sel, 1].max())}
 
 
-def disorder(sim, f) -> dict[str, float]:
-    """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density."""
+def closest_pair(x: np.ndarray) -> float:
+    """Smallest distance between two of the points x (N, 2) [m]; inf for fewer than two."""
     from scipy.spatial import cKDTree
 
-    fl = f["tag"] == 0
-    x = f["x"][fl]
+    if len(x) < 2:
+        return float("inf")
     d, _ = cKDTree(x).query(x, k=2)
+    return float(d[:, 1].min())
+
+
+def disorder(sim, f) -> dict[str, float]:
+    """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density."""
     theta = sim.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
-    return {"min_pair_dx": float(d[:, 1].min() / sim.case.dx), "theta_spread": float(theta.std() / theta.mean())}
+    return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 
 
 REGISTRY = {

@@ -59,41 +59,78 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_bubble(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
+    runs = [(Path(run_dir), m, resolved)]
+    plots = Path(run_dir) / "plots"
+    out = [_bubble_metrics_figure(runs, plots / "bubble_metrics.png", lambda d, r: f"warpsph dx = {r['dx']:.4g}")]
+    shape = _shape_figure(runs, plots / "bubble_shape.png", lambda d, r: "warpsph")
+    return out + ([shape] if shape else [])
+
+
+def _bubble_metrics_figure(runs, path: Path, label) -> Path:
+    """y_c, v_c, circularity of each run over the MooNMD series."""
     from .reference import hysing_series
 
     plt = _mpl()
-    case = hysing_case_of(resolved)
+    case = hysing_case_of(runs[0][2])
     ref = hysing_series(case)
-    label = f"warpsph dx = {resolved['dx']:.4g}"
-    out = []
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
-        ax.plot(ref["t"], ref[key], "k-", lw=1.5, label=f"MooNMD (Hysing case {case})")
-        ax.plot(m["t"], m[key], "o-", ms=3, label=label)
+        ax.plot(ref["t"], ref[key], "k-", lw=2, label=f"MooNMD (Hysing case {case})")
+        for d, m, res in runs:
+            ax.plot(m["t"], m[key], "-", lw=1.2, label=label(d, res))
         ax.set_xlabel("t [s]")
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
-    axes[0].legend()
-    fig.suptitle(f"{resolved.get('name', '')}: rising bubble against the benchmark")
-    out.append(_save(fig, Path(run_dir) / "plots" / "bubble_metrics.png"))
+    axes[1].legend(fontsize=7)
+    fig.suptitle(f"{runs[0][2].get('name', '')}: rising bubble against the benchmark")
+    _save(fig, path)
     plt.close(fig)
-    shape = _final_interface(run_dir, resolved)
-    if shape is not None:
-        from .reference import hysing_shape
+    return path
 
-        fig, ax = plt.subplots(figsize=(5, 6))
-        ref_pts = hysing_shape(case)
-        ax.plot(ref_pts[:, 0], ref_pts[:, 1], "k.", ms=1.5, label="MooNMD t = 3")
-        ax.plot(1.0 - ref_pts[:, 0], ref_pts[:, 1], "k.", ms=1.5)
-        for k, ln in enumerate(shape[1]):
-            ax.plot(ln[:, 0], ln[:, 1], "r-", lw=1.2, label=f"warpsph t = {shape[0]:.3g}" if k == 0 else None)
-        ax.set_aspect("equal")
-        ax.set_xlim(0, 1)
-        ax.legend()
-        ax.set_title("bubble shape")
-        out.append(_save(fig, Path(run_dir) / "plots" / "bubble_shape.png"))
-        plt.close(fig)
-    return out
+
+def _shape_figure(runs, path: Path, label) -> Path | None:
+    """Each run's final interface over the MooNMD shape at t = 3 (None when no run has one)."""
+    from .reference import hysing_shape
+
+    shapes = [(d, res, _final_interface(d, res)) for d, m, res in runs]
+    shapes = [x for x in shapes if x[2] is not None]
+    if not shapes:
+        return None
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(5, 6))
+    ref_pts = hysing_shape(hysing_case_of(runs[0][2]))
+    ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
+    for d, res, (t, lines) in shapes:
+        color = None
+        for k, ln in enumerate(lines):
+            line = ax.plot(ln[:, 0], ln[:, 1], "-", lw=1.0, color=color, label=f"{label(d, res)}, t = {t:.3g}" if k == 0 else None)[0]
+            color = line.get_color()
+    ax.set_aspect("equal")
+    ax.set_xlim(0, 1)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15))
+    ax.set_title("bubble shape")
+    _save(fig, path)
+    plt.close(fig)
+    return path
+
+
+def _tip_figure(runs, path: Path, label) -> Path:
+    """Rayleigh-Taylor y_tip of each run over the Layzer-type model."""
+    from .reference import layzer_tip
+
+    plt = _mpl()
+    ref = layzer_tip()
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
+    for d, m, res in runs:
+        ax.plot(m["t"], m["y_tip"], "-", lw=1.2, label=label(d, res))
+    ax.set_xlabel("t* = t sqrt(g/H)")
+    ax.set_ylabel("highest point of the light fluid [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    _save(fig, path)
+    plt.close(fig)
+    return path
 
 
 def _final_interface(run_dir: Path, resolved: dict):
@@ -134,20 +171,7 @@ def _final_npz_interface(run_dir: Path, resolved: dict):
 
 
 def plot_rt(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
-    from .reference import layzer_tip
-
-    plt = _mpl()
-    ref = layzer_tip()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(ref["t"], ref["y_tip"], "k-", label="Layzer-type model (inviscid, derived)")
-    ax.plot(m["t"], m["y_tip"], "o-", ms=3, label=f"warpsph dx = {resolved['dx']:.4g}")
-    ax.set_xlabel("t* = t sqrt(g/H)")
-    ax.set_ylabel("highest point of the light fluid [m]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    out = [_save(fig, Path(run_dir) / "plots" / "rt_tip.png")]
-    plt.close(fig)
-    return out
+    return [_tip_figure([(Path(run_dir), m, resolved)], Path(run_dir) / "plots" / "rt_tip.png", lambda d, r: f"warpsph dx = {r['dx']:.4g}")]
 
 
 def plot_couette(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
@@ -212,57 +236,16 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
             raise PlotError(f"{d}: no metrics.csv")
         runs.append((d, read_metrics(d), read_resolved(d)))
     out: list[Path] = []
+    out_dir = Path(out_dir)
     bubbles = [r for r in runs if "y_c" in r[1]]
     if bubbles:
-        from .reference import hysing_series
-
-        case = hysing_case_of(bubbles[0][2])
-        ref = hysing_series(case)
-        fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-        for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
-            ax.plot(ref["t"], ref[key], "k-", lw=2, label=f"MooNMD (Hysing case {case})")
-            for d, m, res in bubbles:
-                ax.plot(m["t"], m[key], "-", lw=1.2, label=_run_label(d, res))
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel(name)
-            ax.grid(alpha=0.3)
-        axes[1].legend(fontsize=7)
-        out.append(_save(fig, Path(out_dir) / "compare_bubble.png"))
-        plt.close(fig)
-        from .reference import hysing_shape
-
-        fig, ax = plt.subplots(figsize=(5, 6))
-        ref_pts = hysing_shape(case)
-        ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
-        for d, m, res in bubbles:
-            shape = _final_interface(d, res)
-            if shape is None:
-                continue
-            color = None
-            for k, ln in enumerate(shape[1]):
-                line = ax.plot(ln[:, 0], ln[:, 1], "-", lw=1.0, color=color, label=f"{_run_label(d, res)}, t = {shape[0]:.3g}" if k == 0 else None)[0]
-                color = line.get_color()
-        ax.set_aspect("equal")
-        ax.set_xlim(0, 1)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15))
-        ax.set_title("bubble shape")
-        out.append(_save(fig, Path(out_dir) / "compare_shape.png"))
-        plt.close(fig)
+        out.append(_bubble_metrics_figure(bubbles, out_dir / "compare_bubble.png", _run_label))
+        shape = _shape_figure(bubbles, out_dir / "compare_shape.png", _run_label)
+        if shape:
+            out.append(shape)
     tips = [r for r in runs if "y_tip" in r[1]]
     if tips:
-        from .reference import layzer_tip
-
-        ref = layzer_tip()
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
-        ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
-        for d, m, res in tips:
-            ax.plot(m["t"], m["y_tip"], "-", lw=1.2, label=_run_label(d, res))
-        ax.set_xlabel("t* = t sqrt(g/H)")
-        ax.set_ylabel("highest point of the light fluid [m]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-        out.append(_save(fig, Path(out_dir) / "compare_rt_tip.png"))
-        plt.close(fig)
+        out.append(_tip_figure(tips, out_dir / "compare_rt_tip.png", _run_label))
     dis = [r for r in runs if "min_pair_dx" in r[1]]
     if dis:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))
@@ -275,7 +258,7 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
             ax.set_xlabel("t [s]")
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=7)
-        out.append(_save(fig, Path(out_dir) / "compare_disorder.png"))
+        out.append(_save(fig, out_dir / "compare_disorder.png"))
         plt.close(fig)
     if not out:
         raise PlotError("none of the runs has a metric with reference data (bubble, y_tip) or disorder to compare")

@@ -221,13 +221,7 @@ class Simulation:
         and the time step collapses (Rayleigh-Taylor at dx = 0.01: closest pair 0.17 dx at t* = 2, the run
         stopped at t* = 4.87; docs/stability.md section 1). The warning comes long before the stop.
         """
-        from scipy.spatial import cKDTree
-
-        x = self.state.x.numpy()[: self.state.fluid_count]
-        if len(x) < 2:
-            return float("inf")
-        d, _ = cKDTree(x).query(x, k=2)
-        q = float(d[:, 1].min() / self.case.dx)
+        q = metrics_mod.closest_pair(self.state.x.numpy()[: self.state.fluid_count]) / self.case.dx
         if q < ORDER_WARN and q < 0.5 * self._order_warned:
             self._order_warned = q
             hint = "particle shifting is off (shifting.enabled)" if self.shifting is None else "consider a smaller time step"
