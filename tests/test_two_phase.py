@@ -8,9 +8,9 @@ from warpsph.integrator import update_density
 from warpsph.simulation import Simulation
 
 
-def _two_phase(fill, sigma=1.0, dx=0.01, **over):
+def _two_phase(fill, sigma=1.0, dx=0.01, curvature="particle", **over):
     return box_case(
-        dx=dx, nu=None, surface_tension={"sigma": sigma},
+        dx=dx, nu=None, surface_tension={"sigma": sigma, "curvature": curvature},
         phase=[{"name": "heavy", "rho0": 1000.0, "mu": 1.0, "fill": "remaining"},
                {"name": "light", "rho0": 100.0, "mu": 0.1, "fill": fill}], **over)
 
@@ -91,3 +91,55 @@ def test_short_bubble_rises(device):
     f = sim.fields()
     assert all(np.all(np.isfinite(f[k])) for k in ("x", "v", "p"))
     assert m["y_c"] > y0 and m["v_c"] > 0
+
+
+def _lattice(dx, inside):
+    g = np.arange(0.5 * dx, 1.0, dx)
+    X, Y = np.meshgrid(g, np.arange(0.5 * dx, 2.0, dx))
+    x = np.c_[X.ravel(), Y.ravel()]
+    light = inside(x[:, 0] - 0.5, x[:, 1] - 0.5)
+    return x, (~light).astype(np.float32), light
+
+
+@pytest.mark.parametrize("n", [40, 80])
+def test_circularity_of_lattice_shapes(device, n):
+    """The bubble metric's circularity of a lattice disc (the Hysing bubble at t = 0) and of a 0.3 x 0.2 ellipse.
+
+    Exact: 1 and 2 sqrt(ab) / (Ramanujan perimeter / pi) = 0.97007. The staircase of the lattice is
+    the error; measured 0.9984-0.9988 for the disc at dx = 1/40..1/160, where the former griddata
+    estimate gave 0.984-0.989. Bound: 0.3 % (a fifth of the 1.5 % staircase error the old estimate had,
+    and a seventh of the 2 % c_min acceptance bound).
+    """
+    from warpsph.metrics import CONTOUR_H_FACTOR, circularity_of, colour_contour
+
+    dx = 1.0 / n
+    a, b = 0.3, 0.2
+    hh = 3.0 * (a - b) ** 2 / (a + b) ** 2
+    exact_ellipse = 2.0 * np.sqrt(a * b) / ((a + b) * (1.0 + hh / (10.0 + np.sqrt(4.0 - hh))))
+    for inside, exact in ((lambda u, v: np.hypot(u, v) < 0.25, 1.0),
+                          (lambda u, v: (u / a) ** 2 + (v / b) ** 2 < 1.0, exact_ellipse)):
+        x, col, light = _lattice(dx, inside)
+        c = circularity_of(colour_contour(x, col, dx, CONTOUR_H_FACTOR * dx, select=light, device=device))
+        assert abs(c / exact - 1.0) < 3e-3, (n, c, exact)
+
+
+def test_curvature_carried_to_the_interface(device):
+    """surface_tension.curvature = "interface": both sides of a circle (R = 0.2, R/dx = 20) see its curvature.
+
+    Eq. 29 at the particle gives the level set through it, 1/(R + d): |n|-weighted means over the
+    heavy (outer) and light (inner) particles measured -0.765 / -1.237 (x 1/R), a 60 % gap that the
+    "mean" CSF force, which weights the heavy side 10:1, turns into a ~10 % short Laplace jump.
+    Carried to C~ = 1/2: -0.944 / -1.064. Bound: each side within 10 % of -1/R (the lattice staircase
+    is the remaining error); the particle form must miss it (so this test can fail).
+    """
+    R = 0.2
+    sides = {}
+    for curvature in ("particle", "interface"):
+        sim = Simulation(_two_phase({"circle": {"center": [0.5, 0.5], "radius": R}}, curvature=curvature), device)
+        kappa, _, rel = _interface(sim)
+        nf = sim.state.fluid_count
+        n = np.linalg.norm(sim.interface.normal.numpy()[:nf], axis=1)
+        phase = sim.state.phase.numpy()[:nf]
+        sides[curvature] = [np.sum((kappa * n)[(phase == p) & rel]) / np.sum(n[(phase == p) & rel]) * R for p in (0, 1)]
+    assert all(abs(k + 1.0) < 0.10 for k in sides["interface"]), sides
+    assert not all(abs(k + 1.0) < 0.10 for k in sides["particle"]), sides

@@ -117,6 +117,7 @@ class SurfaceTension:
     sigma: float = 0.0  # surface tension coefficient [N/m]
     eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
     force: str = "mean"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean) or "seed" (Eq. 31, 1/rho_a)
+    curvature: str = "particle"  # "particle" (Eq. 29 at the particle) or "interface" (carried to C~ = 1/2 along the normal)
 
 
 @dataclass(frozen=True)
@@ -394,6 +395,8 @@ def validate(case: Case) -> Case:
         _positive("surface_tension.eps_normal", case.surface_tension.eps_normal)
         if case.surface_tension.force not in ("balanced", "mean", "seed"):
             _fail("surface_tension.force", f'must be "balanced", "mean" or "seed", got {case.surface_tension.force!r}')
+        if case.surface_tension.curvature not in ("particle", "interface"):
+            _fail("surface_tension.curvature", f'must be "particle" or "interface", got {case.surface_tension.curvature!r}')
         if len(case.phases) < 2 and case.surface_tension.sigma > 0:
             _fail("surface_tension", "needs at least two phases (an interface)")
     _non_negative("shifting.coefficient", case.shifting.coefficient)

@@ -6,8 +6,10 @@ Each metric is a function (sim, fields) -> dict of columns; the case lists the o
 from __future__ import annotations
 
 import numpy as np
+import warp as wp
 
 from .analytic import couette_antisymmetric
+from .kernels import w_quintic
 
 
 def kinetic_energy(sim, f) -> dict[str, float]:
@@ -39,13 +41,89 @@ def _light_phase(case) -> int:
     return int(np.argmin([ph.rho0 for ph in case.phases]))
 
 
+# The bubble's interface for the circularity: the 0.5 contour of the colour smoothed with the quintic kernel at
+# CONTOUR_H_FACTOR times the case's smoothing length, evaluated on a grid of spacing dx / CONTOUR_SUBDIV.
+# Measured on lattice discs of radius 0.25 (the Hysing bubble at t = 0; tests/test_two_phase.py): the
+# earlier estimate (smoothed colour at the particles, interpolated linearly between them with griddata)
+# gave circularity 0.989 / 0.984 / 0.987 at dx = 1/40, 1/80, 1/160: the staircase of the lattice shows up
+# as wiggles of ~0.13 dx whose slope adds 1.1-1.6 % to the perimeter at every dx. With the kernel at h the
+# lattice disc still measures 0.987-0.984; at 2h it measures 0.9984-0.9988, and the area-equivalent circle
+# is taken from the contour's own area so the uniform inward shift of a smoothed contour does not count.
+CONTOUR_H_FACTOR = 2.0
+CONTOUR_SUBDIV = 4
+
+
+@wp.kernel
+def _colour_on_grid(grid: wp.uint64, x3: wp.array(dtype=wp.vec3), color: wp.array(dtype=float), origin: wp.vec2,
+                    step: float, nx: int, h: float, out: wp.array(dtype=float)):
+    """Shepard-normalised kernel average of the colour at grid node tid (Eq. 25 at a point); -1 with no particle."""
+    tid = wp.tid()
+    q = wp.vec3(origin[0] + float(tid % nx) * step, origin[1] + float(tid // nx) * step, 0.0)
+    num = float(0.0)
+    den = float(0.0)
+    for j in wp.hash_grid_query(grid, q, 3.0 * h):
+        r = wp.length(q - x3[j])
+        w = w_quintic(r, h)
+        num += color[j] * w
+        den += w
+    v = float(-1.0)
+    if den > 0.0:
+        v = num / den
+    out[tid] = v
+
+
+def colour_contour(x: np.ndarray, color: np.ndarray, dx: float, h: float, select: np.ndarray | None = None,
+                   device="cpu") -> list[np.ndarray]:
+    """Lines (each (n, 2)) of the 0.5 contour of the colour of the points x, smoothed with the quintic kernel at h.
+
+    x: fluid positions [m]; color: 1 in the heavy phase, 0 in the light; select: points whose
+    surroundings the grid must cover (default all); grid spacing dx / CONTOUR_SUBDIV (contourpy,
+    marching squares). Nodes with no particle within 3h count as heavy phase.
+    """
+    import contourpy
+
+    x = np.asarray(x, dtype=np.float64)
+    sel = x if select is None else x[select]
+    if len(sel) == 0:
+        return []
+    step = dx / CONTOUR_SUBDIV
+    lo = sel.min(axis=0) - 4.0 * h
+    n = np.ceil((sel.max(axis=0) + 4.0 * h - lo) / step).astype(int) + 1
+    with wp.ScopedDevice(device):
+        x3 = wp.array(np.c_[x, np.zeros(len(x))].astype(np.float32), dtype=wp.vec3)
+        col = wp.array(np.asarray(color, dtype=np.float32), dtype=float)
+        cells = np.clip(np.ceil((x.max(axis=0) - x.min(axis=0)) / (3.0 * h)).astype(int) + 1, 1, 2048)
+        grid = wp.HashGrid(int(cells[0]), int(cells[1]), 1)
+        grid.build(x3, 3.0 * h)
+        out = wp.zeros(int(n[0] * n[1]), dtype=float)
+        wp.launch(_colour_on_grid, dim=out.shape[0], inputs=[grid.id, x3, col, wp.vec2(float(lo[0]), float(lo[1])),
+                                                             float(step), int(n[0]), float(h)], outputs=[out])
+        z = out.numpy().astype(np.float64).reshape(n[1], n[0])
+    z[z < 0.0] = 1.0
+    gx = lo[0] + step * np.arange(n[0])
+    gy = lo[1] + step * np.arange(n[1])
+    X, Y = np.meshgrid(gx, gy)
+    return list(contourpy.contour_generator(X, Y, z).lines(0.5))
+
+
+def circularity_of(lines: list[np.ndarray]) -> float:
+    """Perimeter of the circle with the enclosed area / total length of the lines (closed contours)."""
+    per = 0.0
+    area = 0.0
+    for ln in lines:
+        seg = np.diff(ln, axis=0)
+        per += float(np.hypot(seg[:, 0], seg[:, 1]).sum())
+        area += 0.5 * float(np.sum(ln[:-1, 0] * ln[1:, 1] - ln[1:, 0] * ln[:-1, 1]))
+    return 2.0 * np.sqrt(np.pi * abs(area)) / per if per > 0 else float("nan")
+
+
 def bubble(sim, f) -> dict[str, float]:
     """Hysing et al. (2009) quantities of the lightest phase (the bubble).
 
     y_c, v_c: bubble-volume averages of y and v_y (particle volumes m / rho0, equal within a phase);
-    circularity: perimeter of the area-equivalent circle / perimeter of the bubble, the bubble's
-    perimeter being the length of the 0.5 contour of the smoothed colour (contourpy, on a grid of
-    spacing dx/2 interpolated linearly from the particles with scipy's griddata).
+    bubble_area: the sum of those volumes;
+    circularity: perimeter of the area-equivalent circle / perimeter of the bubble, both from the 0.5
+    contour of the colour smoothed at CONTOUR_H_FACTOR * h (``colour_contour``, ``circularity_of``).
     """
     k = _light_phase(sim.case)
     sel = (f["tag"] == 0) & (f["phase"] == k)
@@ -53,34 +131,10 @@ def bubble(sim, f) -> dict[str, float]:
     area = float(vol.sum())
     yc = float(np.sum(vol * f["x"][sel, 1]) / area)
     vc = float(np.sum(vol * f["v"][sel, 1]) / area)
-    perim = interface_length(sim, f)
-    circ = 2.0 * np.sqrt(np.pi * area) / perim if perim > 0 else float("nan")
-    return {"y_c": yc, "v_c": vc, "circularity": float(circ), "bubble_area": area}
-
-
-def interface_length(sim, f) -> float:
-    """Total length of the C~ = 0.5 contour [m]."""
-    import contourpy
-    from scipy.interpolate import griddata
-
-    color = f.get("color")
-    if color is None:
-        color = sim.interface.color_host(sim)
     fl = f["tag"] == 0
-    c = sim.case
-    lo, hi = c.domain.lower, c.domain.upper
-    step = 0.5 * c.dx
-    gx = np.arange(lo[0], hi[0] + 0.5 * step, step)
-    gy = np.arange(lo[1], hi[1] + 0.5 * step, step)
-    X, Y = np.meshgrid(gx, gy)
-    Z = griddata(f["x"][fl], color[fl], (X, Y), method="linear")
-    Z = np.where(np.isnan(Z), 1.0, Z)  # outside the particle hull: the heavy phase (colour 1)
-    lines = contourpy.contour_generator(X, Y, Z).lines(0.5)
-    total = 0.0
-    for ln in lines:
-        seg = np.diff(ln, axis=0)
-        total += float(np.hypot(seg[:, 0], seg[:, 1]).sum())
-    return total
+    lines = colour_contour(f["x"][fl], (f["phase"][fl] != k).astype(np.float32), sim.case.dx,
+                           CONTOUR_H_FACTOR * sim.case.h, select=f["phase"][fl] == k, device=sim.device)
+    return {"y_c": yc, "v_c": vc, "circularity": float(circularity_of(lines)), "bubble_area": area}
 
 
 def y_tip(sim, f) -> dict[str, float]:

@@ -104,7 +104,7 @@ class Simulation:
         if len(case.phases) >= 2:
             st = case.surface_tension
             self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01,
-                                       force=st.force if st else "mean")
+                                       force=st.force if st else "mean", curvature=st.curvature if st else "particle")
         self.shifting = None
         if case.shifting.enabled:
             self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor)

@@ -94,14 +94,25 @@ def compute_normal(
 def compute_curvature(
     x: wp.array(dtype=wp.vec2),
     unit: wp.array(dtype=wp.vec2),
+    color_s: wp.array(dtype=float),
+    normal: wp.array(dtype=wp.vec2),
     theta: wp.array(dtype=float),
     tag: wp.array(dtype=wp.int32),
     start: wp.array(dtype=wp.int32),
     nbr: wp.array(dtype=wp.int32),
     prm: SphParams,
+    to_interface: int,
+    depth: wp.array(dtype=float),
     curvature: wp.array(dtype=float),
 ):
-    """kappa = -div n^ from reliable normals only (Eqs. 22, 29; Morris' normalisation); 0 elsewhere."""
+    """kappa = -div n^ from reliable normals only (Eqs. 22, 29; Morris' normalisation); 0 elsewhere.
+
+    With to_interface = 1 the curvature of the level set through the particle is carried to the
+    interface C~ = 1/2 along the normal: a curve at distance d (along n) from a curve of curvature
+    kappa_0 has kappa_d = kappa_0 / (1 - kappa_0 d) in 2D, so kappa_0 = kappa_d / (1 + kappa_d d). The
+    distance d comes from C~ through the smoothed colour of a straight interface, C~ = Phi(d / h)
+    (``depth`` tabulates Phi^-1 on C~ = 0, 1/(K-1), ..., 1; so |d| <= 3h); the factor stays in [1/2, 2].
+    """
     i = wp.tid()
     ui = unit[i]
     kappa = float(0.0)
@@ -120,6 +131,12 @@ def compute_curvature(
                         num += vj * wp.dot(uj - ui, grad_w_quintic(r, rr, prm.h))  # Eq. 29
                         den += vj * w_quintic(rr, prm.h)
         kappa = -num / den  # Eq. 22
+        if to_interface != 0:
+            u = wp.clamp(color_s[i], 0.0, 1.0) * float(depth.shape[0] - 1)
+            k0 = wp.min(int(u), depth.shape[0] - 2)
+            f = u - float(k0)
+            d = prm.h * ((1.0 - f) * depth[k0] + f * depth[k0 + 1])
+            kappa = kappa / wp.clamp(1.0 + kappa * d, 0.5, 2.0)
     curvature[i] = kappa
 
 
@@ -162,10 +179,25 @@ def compute_csf_force(
     accel[i] = a
 
 
+def interface_depth_table(k: int = 257) -> np.ndarray:
+    """Phi^-1 at C~ = 0, 1/(k-1), ..., 1: the distance / h from a straight interface at which the smoothed
+    colour of a sharp step (C = 1 on the heavy side) equals C~. Phi is the cumulative integral of the
+    quintic kernel's one-dimensional marginal (continuous limit of Eq. 25)."""
+    s = np.linspace(-3.0, 3.0, 2401)
+    v = np.linspace(0.0, 3.0, 1201)
+    q = np.hypot(s[:, None], v[None, :])
+    w = np.where(q < 3, (3 - q) ** 5, 0) - 6 * np.where(q < 2, (2 - q) ** 5, 0) + 15 * np.where(q < 1, (1 - q) ** 5, 0)
+    marg = w.sum(axis=1)  # uniform v: the marginal up to a constant factor (normalised below)
+    phi = np.concatenate([[0.0], np.cumsum(0.5 * (marg[1:] + marg[:-1]) * np.diff(s))])
+    phi /= phi[-1]
+    keep = np.concatenate([[True], np.diff(phi) > 0])
+    return np.interp(np.linspace(0.0, 1.0, k), phi[keep], s[keep]).astype(np.float32)
+
+
 class Interface:
     """Colour, smoothed colour and normals of a scene with two or more phases (+ CSF when sigma > 0)."""
 
-    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "mean"):
+    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "mean", curvature: str = "particle"):
         case = sim.case
         dev = sim.device
         nf = sim.state.fluid_count
@@ -184,6 +216,8 @@ class Interface:
         self.mode = {"seed": 0, "balanced": 1, "mean": 2}[force]
         self.rho_mean = float(0.5 * (rho0.max() + rho0.min()))
         self.eps = float(eps)
+        self.to_interface = int(curvature == "interface")
+        self.depth = wp.array(interface_depth_table(), dtype=float, device=dev)
 
     def compute(self, sim) -> None:
         s, nl, prm, dev = sim.state, sim.neighbors, sim.params, sim.device
@@ -192,7 +226,8 @@ class Interface:
         wp.launch(compute_normal, dim=nf, inputs=[s.x, self.color_s, sim.theta, s.tag, nl.start, nl.nbr, prm, self.eps],
                   outputs=[self.normal, self.unit], device=dev)
         if self.sigma > 0.0:
-            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, sim.theta, s.tag, nl.start, nl.nbr, prm],
+            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, self.color_s, self.normal, sim.theta, s.tag, nl.start, nl.nbr,
+                                                          prm, self.to_interface, self.depth],
                       outputs=[self.curvature], device=dev)
             wp.launch(compute_csf_force, dim=nf,
                       inputs=[s.x, self.color_s, self.normal, self.curvature, sim.theta, s.rho, s.tag, nl.start, nl.nbr, prm,
