@@ -7,7 +7,7 @@ DEMO_CASE ?= cases/bubble_hysing_tc1.toml
 DEMO_OUT ?= out/demo
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: setup demo test validate bench clean
+.PHONY: setup demo test validate bench charts clean
 
 # (Re)create the venv when it is missing or broken, reinstall when pyproject.toml changes.
 $(STAMP): pyproject.toml
@@ -33,6 +33,17 @@ validate: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_step.py
+
+# The README's speed-accuracy charts: sweeps (points already complete in the folder are skipped, so this
+# resumes) and their plots. `make charts GPU=cuda` adds the TC1 1/160 point on the GPU.
+charts: $(STAMP)
+	$(BIN)/warpsph sweep cases/couette.toml --out out/sweep_couette --grid dx=0.05,0.025,0.0125
+	$(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_default --grid dx=1/40,1/80
+	@if [ -n "$(GPU)" ]; then $(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_default --grid dx=1/160 --device $(GPU); fi
+	$(BIN)/warpsph plot out/sweep_couette
+	$(BIN)/warpsph plot out/sweep_tc1_default
+	cp out/sweep_couette/speed_accuracy.png docs/img/speed_accuracy_couette.png
+	cp out/sweep_tc1_default/speed_accuracy.png docs/img/speed_accuracy_tc1.png
 
 clean:
 	rm -rf out .pytest_cache

@@ -122,3 +122,16 @@ def test_dimensionless_errors():
     assert _err(d).startswith("dimensionless.light")
     d = dict(base, dimensionless={"Re": 35, "rho_ratio": 10, "mu_ratio": 10, "length": 0.5, "g": 0.98, "heavy": "l", "light": "b", "Pe": 1})
     assert _err(d).startswith("dimensionless.Pe")
+
+
+def test_csf_auto_resolves_by_density_ratio():
+    """surface_tension.force = "auto" (default) resolves when the case loads: "balanced" up to a density ratio of
+    100, "mean" above (docs/validation.md section 2.2); the resolved case names the form, an explicit one is kept."""
+    root = Path(__file__).resolve().parents[1] / "cases"
+    tc1 = load_case(root / "bubble_hysing_tc1.toml")  # ratio 10
+    tc2 = load_case(root / "bubble_hysing_tc2.toml")  # ratio 1000
+    assert tc1.surface_tension.force == "balanced" and tc2.surface_tension.force == "mean"
+    assert case_to_dict(tc1)["surface_tension"]["force"] == "balanced"
+    assert load_case(root / "bubble_hysing_tc2.toml", ['surface_tension.force="balanced"']).surface_tension.force == "balanced"
+    assert load_case(root / "bubble_hysing_tc1.toml", ["phase.bubble.rho0=10.0"]).surface_tension.force == "balanced"  # 100
+    assert load_case(root / "bubble_hysing_tc1.toml", ["phase.bubble.rho0=9.9"]).surface_tension.force == "mean"

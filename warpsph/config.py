@@ -116,7 +116,7 @@ class SurfaceTension:
 
     sigma: float = 0.0  # surface tension coefficient [N/m]
     eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
-    force: str = "mean"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean) or "seed" (Eq. 31, 1/rho_a)
+    force: str = "auto"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean), "seed" (Eq. 31, 1/rho_a), or "auto" (CSF_AUTO)
     curvature: str = "particle"  # "particle" (Eq. 29 at the particle) or "interface" (carried to C~ = 1/2 along the normal)
 
 
@@ -393,8 +393,8 @@ def validate(case: Case) -> Case:
     if case.surface_tension is not None:
         _non_negative("surface_tension.sigma", case.surface_tension.sigma)
         _positive("surface_tension.eps_normal", case.surface_tension.eps_normal)
-        if case.surface_tension.force not in ("balanced", "mean", "seed"):
-            _fail("surface_tension.force", f'must be "balanced", "mean" or "seed", got {case.surface_tension.force!r}')
+        if case.surface_tension.force not in ("balanced", "mean", "seed", "auto"):
+            _fail("surface_tension.force", f'must be "balanced", "mean", "seed" or "auto", got {case.surface_tension.force!r}')
         if case.surface_tension.curvature not in ("particle", "interface"):
             _fail("surface_tension.curvature", f'must be "particle" or "interface", got {case.surface_tension.curvature!r}')
         if len(case.phases) < 2 and case.surface_tension.sigma > 0:
@@ -415,7 +415,24 @@ def validate(case: Case) -> Case:
             _fail("metrics", "couette_linf needs a domain periodic in x with bottom and top walls")
     if ("bubble" in case.metrics or "y_tip" in case.metrics) and len(case.phases) < 2:
         _fail("metrics", "bubble and y_tip metrics need two phases; the last phase is the bubble / light fluid")
+    st = case.surface_tension
+    if st is not None and st.force == "auto":  # resolved here, so resolved.toml names the form that ran
+        case = dataclasses.replace(case, surface_tension=dataclasses.replace(st, force=csf_auto_force(case)))
     return case
+
+
+# surface_tension.force = "auto": the balanced form up to this density ratio, the density-scaled ("mean") form
+# above it. Measured (docs/validation.md section 2-3, 2026-12-13): Hysing TC1 (ratio 10) converges with
+# "balanced" (errors at dx = 1/160 within 0.25 %) but not with "mean" (y_c(3) -0.5 % at 1/80 and 1/160);
+# Hysing TC2 (ratio 1000) with "balanced" overshoots the first v_c maximum by 6 % at dx = 1/80 (gas
+# particles carry the force), with "mean" it is within 1.8 %. Ratios between 10 and 1000 are not measured;
+# 100 is the geometric middle.
+CSF_AUTO_MAX_RATIO = 100.0
+
+
+def csf_auto_force(case: "Case") -> str:
+    rho = [ph.rho0 for ph in case.phases]
+    return "balanced" if max(rho) / min(rho) <= CSF_AUTO_MAX_RATIO else "mean"
 
 
 def _check_fill(path: str, fill: Fill, case: Case) -> None:

@@ -11,17 +11,24 @@
   neighbours): (div n^)_a = sum_b' V_b (n^_b - n^_a) . grad_a W_ab / sum_b' V_b W_ab, b' reliable;
 * force (Eq. 31) as an acceleration, on particles with a reliable normal:
   - ``force = "seed"``: a_s = sigma kappa_a n_a / rho_a, Eq. 31 as printed;
-  - ``force = "mean"`` (default): a_s = sigma kappa_a n_a / rho_mean, rho_mean the mean of the two phases' rest
+  - ``force = "mean"``: a_s = sigma kappa_a n_a / rho_mean, rho_mean the mean of the two phases' rest
     densities (Brackbill et al. 1992's density scaling: the force density is shared by the two sides
     in proportion to their density);
   - ``force = "balanced"``: a_s = sigma kappa_a sum_b V_b 2/(rho_a + rho_b) (C~_b - C~_a) grad_a W_ab,
     i.e. Eq. 31 with 1/rho taken over the pair exactly as in the pressure gradient (projection.py),
     so a Laplace pressure p = sigma kappa C~ balances it term by term (the "balanced-force" idea of
-    Francois et al. 2006). For equal densities the three forms are identical.
-  Measured on a static 1:10 bubble (Hysing TC1 without gravity, dx = 1/40, 30 steps): with Eq. 31 as
-  printed the pressure jump doubled and spurious currents reached 0.25 m/s; "mean" held the jump at
-  87 Pa (sigma/R = 98) with 0.07 m/s, "balanced" at ~98 Pa with 0.11 m/s. On the rising bubble
-  "mean" tracked the benchmark best (docs/validation.md).
+    Francois et al. 2006). For equal densities the three forms are identical;
+  - ``force = "auto"`` (default): "balanced" up to a density ratio of 100, "mean" above
+    (config.CSF_AUTO_MAX_RATIO; resolved when the case loads).
+  Measured (docs/validation.md): with Eq. 31 as printed the static 1:10 bubble's pressure jump doubled
+  and spurious currents reached 0.25 m/s. "mean" weights the heavy (outer) side 10:1 on Hysing TC1, where
+  Eq. 29 gives the level set through the particle, 1/(R + d), lower than the interface's: its Laplace
+  jump is 10-16 % short and TC1 converges to a bubble 0.5 % low in y_c(3). "balanced" converges on TC1
+  (errors within 0.25 % at dx = 1/160) but on TC2 (ratio 1000) puts the force on gas particles and
+  overshoots the first v_c maximum by 6 % at 1/80, where "mean" is within 1.8 %.
+* ``curvature = "interface"`` carries Eq. 29's curvature to the interface C~ = 1/2 along the normal
+  (``compute_curvature``); "particle" (default) is Eq. 29 as printed. It brings the "mean" jump to within
+  0-6 % but did not make TC1 converge (docs/validation.md), so it is an option.
 
 The colour and the normal are computed whenever a scene has two or more phases (shifting uses the
 normal to stay tangential at the interface); curvature and force only when sigma > 0.

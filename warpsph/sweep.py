@@ -242,25 +242,30 @@ def plot_sweep(sweep_dir: Path) -> list[Path]:
     out = []
     markers = {"cpu": "o", "cuda": "s"}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for key in err_keys:
-        for dev in sorted({r["device"] for r in rows}):
-            rr = sorted([r for r in rows if r["device"] == dev and r.get(key) not in ("", None)], key=lambda r: -float(r.get("dx", 0) or 0))
-            if not rr:
-                continue
-            t = [float(r["wall_s"]) for r in rr]
+    for ci, key in enumerate(err_keys):
+        colour = f"C{ci}"
+        have = [r for r in rows if r.get(key) not in ("", None)]
+        for dev in sorted({r["device"] for r in have}):
+            rr = sorted([r for r in have if r["device"] == dev], key=lambda r: -float(r.get("dx", 0) or 0))
+            mk = markers.get(dev.split(":")[0], "^")
+            axes[0].loglog([float(r["wall_s"]) for r in rr], [abs(float(r[key])) for r in rr], mk + "-", color=colour,
+                           label=f"{key} ({dev})")
+        # convergence: every device's points of a key on one line (the resolution decides the error, not the device)
+        if have and "dx" in have[0]:
+            rr = sorted(have, key=lambda r: -float(r["dx"]))
+            dxs = [float(r["dx"]) for r in rr]
             e = [abs(float(r[key])) for r in rr]
-            label = f"{key} ({dev})"
-            if "dx" in rr[0] and len(rr) >= 2:
-                dxs = [float(r["dx"]) for r in rr]
-                order = math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]) if e[-1] > 0 and e[0] > 0 else float("nan")
-                label += f", order {order:.2f}"
-                axes[1].loglog(dxs, e, markers.get(dev.split(":")[0], "^") + "-", label=label)
-            axes[0].loglog(t, e, markers.get(dev.split(":")[0], "^") + "-", label=label)
+            label = key
+            if len(rr) >= 2 and e[0] > 0 and e[-1] > 0 and dxs[0] != dxs[-1]:
+                label += f", order {math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]):.2f} (first to last)"
+            axes[1].loglog(dxs, e, "-", color=colour, label=label)
+            for r, x_, y_ in zip(rr, dxs, e):
+                axes[1].loglog([x_], [y_], markers.get(r["device"].split(":")[0], "^"), color=colour)
     axes[0].set_xlabel("wall time [s]")
     axes[0].set_ylabel("|error| (relative)")
     axes[0].set_title("speed vs accuracy")
     axes[1].set_xlabel("dx [m]")
-    axes[1].set_title("convergence")
+    axes[1].set_title("convergence (o CPU, s CUDA)")
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
