@@ -126,11 +126,12 @@ def test_circularity_of_lattice_shapes(device, n):
 def test_curvature_carried_to_the_interface(device):
     """surface_tension.curvature = "interface": both sides of a circle (R = 0.2, R/dx = 20) see its curvature.
 
-    Eq. 29 at the particle gives the level set through it, 1/(R + d): |n|-weighted means over the
-    heavy (outer) and light (inner) particles measured -0.765 / -1.237 (x 1/R), a 60 % gap that the
-    "mean" CSF force, which weights the heavy side 10:1, turns into a ~10 % short Laplace jump.
-    Carried to C~ = 1/2: -0.944 / -1.064. Bound: each side within 10 % of -1/R (the lattice staircase
-    is the remaining error); the particle form must miss it (so this test can fail).
+    Eq. 29 at the particle gives the level set through it, 1/(R + d): |n|-weighted means over the heavy
+    (outer) and light (inner) particles measured -0.754 / -1.264 (x 1/R) on the lattice disc, a gap of 0.51
+    that the "mean" CSF force, which weights the heavy side 10:1, turns into a ~10 % short Laplace jump.
+    Carried to C~ = 1/2: -0.925 / -1.118 (gap 0.19; the rest is the lattice staircase, which the particle
+    form has too). Bounds: the gap at most half the particle form's, and the two sides' mean within 3 % of
+    -1/R for both forms (as test_circle_curvature).
     """
     R = 0.2
     sides = {}
@@ -141,5 +142,59 @@ def test_curvature_carried_to_the_interface(device):
         n = np.linalg.norm(sim.interface.normal.numpy()[:nf], axis=1)
         phase = sim.state.phase.numpy()[:nf]
         sides[curvature] = [np.sum((kappa * n)[(phase == p) & rel]) / np.sum(n[(phase == p) & rel]) * R for p in (0, 1)]
-    assert all(abs(k + 1.0) < 0.10 for k in sides["interface"]), sides
-    assert not all(abs(k + 1.0) < 0.10 for k in sides["particle"]), sides
+    gap = {k: abs(v[0] - v[1]) for k, v in sides.items()}
+    assert gap["interface"] < 0.5 * gap["particle"], sides
+    assert all(abs(0.5 * (v[0] + v[1]) + 1.0) < 0.03 for v in sides.values()), sides
+
+
+def _lattice(dx, inside):
+    g = np.arange(0.5 * dx, 1.0, dx)
+    X, Y = np.meshgrid(g, np.arange(0.5 * dx, 2.0, dx))
+    x = np.c_[X.ravel(), Y.ravel()]
+    light = inside(x[:, 0] - 0.5, x[:, 1] - 0.5)
+    return x, (~light).astype(np.float32), light
+
+
+@pytest.mark.parametrize("n", [40, 80])
+def test_circularity_of_lattice_shapes(device, n):
+    """The bubble metric's circularity of a lattice disc (the Hysing bubble at t = 0) and of a 0.3 x 0.2 ellipse.
+
+    Exact: 1 and 2 sqrt(ab) / (Ramanujan perimeter / pi) = 0.97007. The staircase of the lattice is
+    the error; measured 0.9984-0.9988 for the disc at dx = 1/40..1/160, where the former griddata
+    estimate gave 0.984-0.989. Bound: 0.3 % (a fifth of the 1.5 % staircase error the old estimate had,
+    and a seventh of the 2 % c_min acceptance bound).
+    """
+    from warpsph.metrics import CONTOUR_H_FACTOR, circularity_of, colour_contour
+
+    dx = 1.0 / n
+    a, b = 0.3, 0.2
+    hh = 3.0 * (a - b) ** 2 / (a + b) ** 2
+    exact_ellipse = 2.0 * np.sqrt(a * b) / ((a + b) * (1.0 + hh / (10.0 + np.sqrt(4.0 - hh))))
+    for inside, exact in ((lambda u, v: np.hypot(u, v) < 0.25, 1.0),
+                          (lambda u, v: (u / a) ** 2 + (v / b) ** 2 < 1.0, exact_ellipse)):
+        x, col, light = _lattice(dx, inside)
+        c = circularity_of(colour_contour(x, col, dx, CONTOUR_H_FACTOR * dx, select=light, device=device))
+        assert abs(c / exact - 1.0) < 3e-3, (n, c, exact)
+
+
+def test_disc_takes_whole_shells_closest_to_its_area():
+    """A circle fill takes the whole shells of lattice sites around its centre whose area is closest to pi r^2:
+    never further from it than the sites whose centres are inside, symmetric, centroid on the centre.
+
+    Hysing's bubble: 1,264 sites inside at dx = 1/80 (+0.59 % in area), 1,256 in whole shells (-0.05 %)."""
+    from warpsph.cases import disc_sites
+
+    for n, expect in ((40, 316), (80, 1256), (160, 5024)):
+        dx = 1.0 / n
+        g = (np.arange(n) + 0.5) * dx
+        X, Y = np.meshgrid(g, (np.arange(2 * n) + 0.5) * dx)
+        x, y = X.ravel(), Y.ravel()
+        m = disc_sites((0.5, 0.5), 0.25, x, y, dx * dx, (0.0, 0.0), (1.0, 2.0))
+        inside = np.hypot(x - 0.5, y - 0.5) < 0.25
+        area = np.pi * 0.25**2
+        assert m.sum() == expect
+        assert abs(m.sum() * dx * dx - area) <= abs(inside.sum() * dx * dx - area)
+        assert abs(x[m].mean() - 0.5) < 1e-12 and abs(y[m].mean() - 0.5) < 1e-12
+    # a disc cut by the domain keeps the inside test
+    m = disc_sites((0.1, 0.5), 0.25, x, y, dx * dx, (0.0, 0.0), (1.0, 2.0))
+    assert np.array_equal(m, np.hypot(x - 0.1, y - 0.5) < 0.25)

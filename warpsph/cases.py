@@ -29,9 +29,11 @@ def lattice(case: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
     return X.ravel(), Y.ravel(), (float(spacing[0]), float(spacing[1]))
 
 
-def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray, cell: float = 0.0, domain=None) -> np.ndarray:
     if fill.circle is not None:
         c = fill.circle
+        if cell > 0.0:
+            return disc_sites(c.center, c.radius, x, y, cell, *((domain.lower, domain.upper) if domain is not None else ()))
         return (x - c.center[0]) ** 2 + (y - c.center[1]) ** 2 < c.radius**2
     if fill.box is not None:
         b = fill.box
@@ -41,6 +43,30 @@ def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         yi = s.y0 + s.amplitude * np.sin(2.0 * math.pi * x / s.wavelength)
         return y < yi if s.side == "below" else y >= yi
     return np.zeros_like(x, dtype=bool)
+
+
+def disc_sites(center, radius: float, x: np.ndarray, y: np.ndarray, cell: float, lower=None, upper=None) -> np.ndarray:
+    """Lattice sites of a disc: the whole shells of sites around the centre (sites at equal distance) whose
+    total area (count x cell) is closest to pi r^2.
+
+    Taking every site whose centre lies inside can miss the disc's area by a shell: Hysing's bubble (r = 0.25)
+    gets 1,264 sites at dx = 1/80, +0.59 % in area, where the shells up to 19.91 dx hold 1,256 (-0.05 %);
+    at 1/40 and 1/160 the inside test is already the closest (316, +0.59 %; 5,024, -0.05 %). Whole shells keep
+    the disc's symmetry and centroid. A disc cut by the domain (lower/upper) keeps the inside test.
+    """
+    dist = np.hypot(x - center[0], y - center[1])
+    inside = dist < radius
+    if lower is not None and upper is not None and not (
+            center[0] - radius >= lower[0] and center[0] + radius <= upper[0]
+            and center[1] - radius >= lower[1] and center[1] + radius <= upper[1]):
+        return inside
+    level = np.round(dist / math.sqrt(cell), 9)  # shells: equal distance to a billionth of the spacing
+    shells, counts = np.unique(level, return_counts=True)
+    miss = np.abs(np.cumsum(counts) * cell - math.pi * radius**2)
+    k = int(np.argmin(miss))
+    if miss[k] >= abs(inside.sum() * cell - math.pi * radius**2):
+        return inside
+    return level <= shells[k]
 
 
 def wall_layers(case: Case) -> int:
@@ -53,7 +79,7 @@ def build_particles(case: Case) -> tuple[dict[str, np.ndarray], int]:
     phase = np.full(x.shape, -1, dtype=np.int32)
     for k, ph in enumerate(case.phases):
         if not ph.fill.remaining:
-            phase[fill_mask(ph.fill, x, y)] = k
+            phase[fill_mask(ph.fill, x, y, sx * sy, case.domain)] = k
     rem = [k for k, ph in enumerate(case.phases) if ph.fill.remaining]
     if rem:
         phase[phase < 0] = rem[0]
