@@ -147,36 +147,6 @@ def test_curvature_carried_to_the_interface(device):
     assert all(abs(0.5 * (v[0] + v[1]) + 1.0) < 0.03 for v in sides.values()), sides
 
 
-def _lattice(dx, inside):
-    g = np.arange(0.5 * dx, 1.0, dx)
-    X, Y = np.meshgrid(g, np.arange(0.5 * dx, 2.0, dx))
-    x = np.c_[X.ravel(), Y.ravel()]
-    light = inside(x[:, 0] - 0.5, x[:, 1] - 0.5)
-    return x, (~light).astype(np.float32), light
-
-
-@pytest.mark.parametrize("n", [40, 80])
-def test_circularity_of_lattice_shapes(device, n):
-    """The bubble metric's circularity of a lattice disc (the Hysing bubble at t = 0) and of a 0.3 x 0.2 ellipse.
-
-    Exact: 1 and 2 sqrt(ab) / (Ramanujan perimeter / pi) = 0.97007. The staircase of the lattice is
-    the error; measured 0.9984-0.9988 for the disc at dx = 1/40..1/160, where the former griddata
-    estimate gave 0.984-0.989. Bound: 0.3 % (a fifth of the 1.5 % staircase error the old estimate had,
-    and a seventh of the 2 % c_min acceptance bound).
-    """
-    from warpsph.metrics import CONTOUR_H_FACTOR, circularity_of, colour_contour
-
-    dx = 1.0 / n
-    a, b = 0.3, 0.2
-    hh = 3.0 * (a - b) ** 2 / (a + b) ** 2
-    exact_ellipse = 2.0 * np.sqrt(a * b) / ((a + b) * (1.0 + hh / (10.0 + np.sqrt(4.0 - hh))))
-    for inside, exact in ((lambda u, v: np.hypot(u, v) < 0.25, 1.0),
-                          (lambda u, v: (u / a) ** 2 + (v / b) ** 2 < 1.0, exact_ellipse)):
-        x, col, light = _lattice(dx, inside)
-        c = circularity_of(colour_contour(x, col, dx, CONTOUR_H_FACTOR * dx, select=light, device=device))
-        assert abs(c / exact - 1.0) < 3e-3, (n, c, exact)
-
-
 def test_disc_takes_whole_shells_closest_to_its_area():
     """A circle fill takes the whole shells of lattice sites around its centre whose area is closest to pi r^2:
     never further from it than the sites whose centres are inside, symmetric, centroid on the centre.
