@@ -106,3 +106,25 @@ def test_hydrostatic_tank(device):
     scale = 1000 * 9.81 * 1.0
     assert np.max(np.abs(p - expect)) < 1e-3 * scale
     assert np.max(np.abs(f["v"][fl])) < 2e-3 * 9.81 * 1e-3
+
+
+def test_amg_failure_falls_back_to_the_other_hierarchy(caplog):
+    """When AMG-CG misses the tolerance even after a rebuild, the step is retried with a fresh hierarchy of the other
+    kind and 5x the iterations (with a warning) instead of stopping the run; a system that needs more still fails."""
+    import logging
+
+    from warpsph.ppe.solve import PressureSolver
+
+    n = 60
+    lap = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tolil()
+    lap[0, 0] = lap[n - 1, n - 1] = 1.0  # Neumann: singular, constants as null space
+    A = sp.csr_matrix(sp.kronsum(lap, lap))
+    rng = np.random.default_rng(0)
+    b = rng.standard_normal(A.shape[0])
+    x0, vol = np.zeros_like(b), np.ones_like(b)
+    with caplog.at_level(logging.WARNING, logger="warpsph"):
+        _, rep = PressureSolver(tol=1e-8, maxiter=3, precond="amg").solve(A, b, x0, vol)
+    assert rep.converged and rep.residual <= 1e-8 and rep.iterations > 3
+    assert any("retrying this step" in r.message for r in caplog.records)
+    _, rep = PressureSolver(tol=1e-8, maxiter=1, precond="amg").solve(A, b, x0, vol)
+    assert not rep.converged

@@ -34,6 +34,8 @@ from .assemble import PPESystem
 
 log = logging.getLogger("warpsph")
 
+FALLBACK_FACTOR = 5  # iterations of the last-try solve, in units of solver.ppe_maxiter
+
 
 @dataclass
 class SolveReport:
@@ -130,6 +132,10 @@ class PressureSolver:
             rebuilt = True
             p, more, res, ok = self._cg(A, b, x0)
             iterations += more
+        if not ok and self.kind == "amg":
+            p, more, res, ok = self._fallback(A, b, p, res)
+            iterations += more
+            self.reset()  # the next step starts from a fresh hierarchy of the primary kind
         t2 = time.perf_counter()
         p = p - np.dot(vol, p) / vol.sum()
         self.steps_since_build += 1
@@ -137,6 +143,22 @@ class PressureSolver:
         if self.fresh_iterations is None:
             self.fresh_iterations = iterations
         return p, SolveReport(iterations, res, ok, rebuilt, t1 - t0, t2 - t1)
+
+    def _fallback(self, A, b, p, res):
+        """Last try for this step: the other AMG kind, fresh, and FALLBACK_FACTOR x the iterations, from where CG stopped.
+
+        Seen once (Hysing TC2, dx = 1/80, CPU, 2026-12-13, step 7,299): a fresh Ruge-Stuben hierarchy left CG at a
+        residual of 1.7e-4 after 200 iterations and the run stopped; restarted from the checkpoint 201 steps
+        earlier, the same run passed that step normally, so it is a rare bad hierarchy, not an unsolvable system.
+        """
+        other = "sa" if self.amg == "rs" else "rs"
+        log.warning("PPE: AMG-CG did not reach %.1e in %d iterations (residual %.3g); retrying this step with a fresh %s "
+                    "hierarchy and %d iterations", self.tol, self.maxiter, res, other, FALLBACK_FACTOR * self.maxiter)
+        build = pyamg.smoothed_aggregation_solver if other == "sa" else pyamg.ruge_stuben_solver
+        M = build(A, max_coarse=50).aspreconditioner(cycle="V")
+        out = self._krylov(A, b, p, M, FALLBACK_FACTOR * self.maxiter)
+        log.warning("PPE: the retry %s: residual %.3g after %d iterations", "converged" if out[3] else "failed too", out[2], out[1])
+        return out
 
     def _solve_jacobi(self, A, b, x0, vol, t0):
         M = sp.diags(1.0 / A.diagonal())
