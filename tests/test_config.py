@@ -67,6 +67,8 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),
     ({"metrics": ["speed"]}, "metrics[0]"),
     ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
+    ({"surface_tension": {"sigma": 1.0, "force": "average"}}, "surface_tension.force"),
+    ({"surface_tension": {"sigma": 1.0, "curvature": "level-set"}}, "surface_tension.curvature"),
     ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),
 ])
 def test_bad_values_named(bad, key):

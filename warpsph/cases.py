@@ -29,12 +29,11 @@ def lattice(case: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
     return X.ravel(), Y.ravel(), (float(spacing[0]), float(spacing[1]))
 
 
-def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray, cell: float = 0.0, domain=None) -> np.ndarray:
+def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray, cell: float, domain) -> np.ndarray:
+    """Lattice sites (x, y) of a fill shape; cell is the lattice cell area [m^2], domain the case's box."""
     if fill.circle is not None:
         c = fill.circle
-        if cell > 0.0:
-            return disc_sites(c.center, c.radius, x, y, cell, *((domain.lower, domain.upper) if domain is not None else ()))
-        return (x - c.center[0]) ** 2 + (y - c.center[1]) ** 2 < c.radius**2
+        return disc_sites(c.center, c.radius, x, y, cell, domain.lower, domain.upper)
     if fill.box is not None:
         b = fill.box
         return (x >= b.lower[0]) & (x < b.upper[0]) & (y >= b.lower[1]) & (y < b.upper[1])
@@ -45,7 +44,7 @@ def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray, cell: float = 0.0, domai
     return np.zeros_like(x, dtype=bool)
 
 
-def disc_sites(center, radius: float, x: np.ndarray, y: np.ndarray, cell: float, lower=None, upper=None) -> np.ndarray:
+def disc_sites(center, radius: float, x: np.ndarray, y: np.ndarray, cell: float, lower, upper) -> np.ndarray:
     """Lattice sites of a disc: the whole shells of sites around the centre (sites at equal distance) whose
     total area (count x cell) is closest to pi r^2.
 
@@ -56,8 +55,7 @@ def disc_sites(center, radius: float, x: np.ndarray, y: np.ndarray, cell: float,
     """
     dist = np.hypot(x - center[0], y - center[1])
     inside = dist < radius
-    if lower is not None and upper is not None and not (
-            center[0] - radius >= lower[0] and center[0] + radius <= upper[0]
+    if not (center[0] - radius >= lower[0] and center[0] + radius <= upper[0]
             and center[1] - radius >= lower[1] and center[1] + radius <= upper[1]):
         return inside
     level = np.round(dist / math.sqrt(cell), 9)  # shells: equal distance to a billionth of the spacing

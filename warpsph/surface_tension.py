@@ -102,7 +102,6 @@ def compute_curvature(
     x: wp.array(dtype=wp.vec2),
     unit: wp.array(dtype=wp.vec2),
     color_s: wp.array(dtype=float),
-    normal: wp.array(dtype=wp.vec2),
     theta: wp.array(dtype=float),
     tag: wp.array(dtype=wp.int32),
     start: wp.array(dtype=wp.int32),
@@ -224,7 +223,8 @@ class Interface:
         self.rho_mean = float(0.5 * (rho0.max() + rho0.min()))
         self.eps = float(eps)
         self.to_interface = int(curvature == "interface")
-        self.depth = wp.array(interface_depth_table(), dtype=float, device=dev)
+        # Phi^-1 table for curvature = "interface" only (a placeholder of two entries otherwise)
+        self.depth = wp.array(interface_depth_table() if self.to_interface else np.zeros(2, np.float32), dtype=float, device=dev)
 
     def compute(self, sim) -> None:
         s, nl, prm, dev = sim.state, sim.neighbors, sim.params, sim.device
@@ -233,7 +233,7 @@ class Interface:
         wp.launch(compute_normal, dim=nf, inputs=[s.x, self.color_s, sim.theta, s.tag, nl.start, nl.nbr, prm, self.eps],
                   outputs=[self.normal, self.unit], device=dev)
         if self.sigma > 0.0:
-            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, self.color_s, self.normal, sim.theta, s.tag, nl.start, nl.nbr,
+            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, self.color_s, sim.theta, s.tag, nl.start, nl.nbr,
                                                           prm, self.to_interface, self.depth],
                       outputs=[self.curvature], device=dev)
             wp.launch(compute_csf_force, dim=nf,
