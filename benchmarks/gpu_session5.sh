@@ -3,7 +3,8 @@
 # dx = 1/320 with the defaults (resumable across calls: runs live in /root/runs while the machine is warm).
 # Usage (after the two set-up calls of ../shared/device/README.md):
 #   STAGES=pbt DEADLINE=560 bash benchmarks/gpu_session5.sh
-# p: pytest (CUDA), b: step benchmark at 250k, B: at 50k and 1M, t: TC1 1/320 (resumes), g: 4M benchmark
+# p: pytest (CUDA), b: step benchmark at 250k, B: at 50k and 1M, t: TC1 1/320 (resumes), g: 4M benchmark,
+# c: TC1 1/160 with shifting.coefficient 0.02 and 0.08 (docs/validation.md section 2.4; each resumes)
 . "$(dirname "$0")/gpu_stage.sh"
 STAGES=${STAGES:-t}
 B="python3 benchmarks/bench_step.py --devices cuda:0 --steps 8 --set solver.ppe_tol=1e-6"
@@ -25,4 +26,12 @@ case "$STAGES" in *t*)
   tail -n 3 "$R/run.log" | cut -c1-200;; esac
 case "$STAGES" in *g*)
   stage 90 bash -c "$B --sizes 4000000 --steps 5 --csv $OUT/bench_4m.csv 2>&1 | grep -v '^Warp\|^   ' | tee $OUT/bench_4m.log";; esac
+case "$STAGES" in *c*)
+  for C in 0.08 0.02; do
+    R="$W/tc1_160_c$C"; extra="--overwrite"; [ -n "$(ls "$R/checkpoints" 2>/dev/null)" ] && extra="--resume"
+    [ -f "$R/done" ] && continue
+    stage 60 bash -c "python3 -m warpsph run cases/bubble_hysing_tc1.toml --dx 1/160 --device cuda --out $R --no-vtk --quiet $NG --set shifting.coefficient=$C $extra && touch $R/done"
+    mkdir -p "$OUT/tc1_160_c$C"; cp "$R"/metrics.csv "$R"/run.log "$R"/resolved.toml "$OUT/tc1_160_c$C/" 2>/dev/null
+    tail -n 2 "$R/run.log" | cut -c1-200
+  done;; esac
 echo "done after $(( $(date +%s) - start )) s"
