@@ -98,3 +98,23 @@ def test_a_void_warns_then_stops(caplog):
     lattice.neighbors.build(lattice.state.x, lattice.params)
     update_density(lattice)
     assert lattice.check_voids() > 0.95
+
+
+def test_bubble_survives_steps_at_twice_the_capillary_bound():
+    """Hysing TC1 at dx = 1/40 with the viscous coefficient at its cap (0.5), cfl 1 and capillary 3: dt = 0.0167 s,
+    2.2x Brackbill's capillary bound sqrt(rho_mean h^3 / (2 pi sigma)) and 10x the default step, set by the viscous
+    bound (docs/stability.md section 2.1). The run stays ordered and without voids and rises as the reference does
+    to within the time-step error measured there (y_c(1) +1.9 % against MooNMD; +0.2 % with the default steps)."""
+    from warpsph.reference import hysing_series
+
+    case = load_case(CASES / "bubble_hysing_tc1.toml",
+                     ["dx=1/40", "t_end=1", "solver.visc=0.5", "solver.cfl=1", "solver.capillary=3"])
+    sim = Simulation(case, "cpu")
+    sim.advance_to(1.0)
+    assert sim.steps <= 61  # every step at the viscous bound, 0.0167 s
+    f = sim.fields()
+    assert all(np.all(np.isfinite(f[k])) for k in ("x", "v", "p"))
+    assert sim.check_voids() > 0.65 and sim.check_order() > 0.5
+    ref = hysing_series(1)
+    y_ref = float(np.interp(1.0, ref["t"], ref["y_c"]))
+    assert abs(sim.metrics()["y_c"] / y_ref - 1) < 0.03
