@@ -4,7 +4,7 @@
 # Usage (after the two set-up calls of ../shared/device/README.md):
 #   STAGES=pbt DEADLINE=560 bash benchmarks/gpu_session5.sh
 # p: pytest (CUDA), b: step benchmark at 250k, B: at 50k and 1M, t: TC1 1/320 (resumes), g: 4M benchmark,
-# c: TC1 1/160 with shifting.coefficient 0.02 and 0.08 (docs/validation.md section 2.4; each resumes)
+# c: TC1 1/160 with shifting.coefficient in $CVALS (default 0.06 0.08; docs/validation.md section 2.4; each resumes)
 . "$(dirname "$0")/gpu_stage.sh"
 STAGES=${STAGES:-t}
 B="python3 benchmarks/bench_step.py --devices cuda:0 --steps 8 --set solver.ppe_tol=1e-6"
@@ -27,7 +27,7 @@ case "$STAGES" in *t*)
 case "$STAGES" in *g*)
   stage 90 bash -c "$B --sizes 4000000 --steps 5 --csv $OUT/bench_4m.csv 2>&1 | grep -v '^Warp\|^   ' | tee $OUT/bench_4m.log";; esac
 case "$STAGES" in *c*)
-  for C in 0.08 0.02; do
+  for C in ${CVALS:-0.06 0.08}; do
     R="$W/tc1_160_c$C"; extra="--overwrite"; [ -n "$(ls "$R/checkpoints" 2>/dev/null)" ] && extra="--resume"
     [ -f "$R/done" ] && continue
     stage 60 bash -c "python3 -m warpsph run cases/bubble_hysing_tc1.toml --dx 1/160 --device cuda --out $R --no-vtk --quiet $NG --set shifting.coefficient=$C $extra && touch $R/done"
