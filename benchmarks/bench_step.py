@@ -2,6 +2,7 @@
 in a Hysing-like two-phase box over particle counts, on the devices given.
 
 Usage: python benchmarks/bench_step.py [--devices cpu,cuda:0] [--sizes 20000,80000] [--steps 20] [--csv F] [--png F]
+       python benchmarks/bench_step.py --from-csv A.csv,B.csv --png F   (re-plot saved runs)
 The first two steps (kernel compilation, first AMG setup) are left out. Writes a table to stdout.
 """
 
@@ -52,6 +53,26 @@ def bench(device: str, n_target: int, steps: int, extra: list[str]):
     return row
 
 
+def plot(rows: list[dict], png: str) -> None:
+    """ms per step (total and PPE solve) against particles, one line per device and PPE solver kind."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for key in sorted({(r["device"], r["ppe_kind"]) for r in rows}):
+        rr = sorted([r for r in rows if (r["device"], r["ppe_kind"]) == key], key=lambda r: float(r["particles"]))
+        n = [float(r["particles"]) for r in rr]
+        ax.loglog(n, [float(r["step_ms"]) for r in rr], "o-", label=f"{key[0]} ({key[1]}) step")
+        ax.loglog(n, [float(r["ppe_solve_ms"]) for r in rr], "x--", label=f"{key[0]} ({key[1]}) PPE solve")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("ms per step")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.savefig(png, dpi=120, bbox_inches="tight")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--devices", default="cpu")
@@ -60,7 +81,12 @@ def main():
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--csv", default=None)
     ap.add_argument("--png", default=None)
+    ap.add_argument("--from-csv", default=None, help="comma-separated CSV files of earlier runs: only plot them (--png)")
     args = ap.parse_args()
+    if args.from_csv:
+        rows = [r for f in args.from_csv.split(",") for r in csv.DictReader(open(f))]
+        plot(rows, args.png or "bench_step.png")
+        return
     wp.init()
     rows = []
     for dev in args.devices.split(","):
@@ -76,21 +102,7 @@ def main():
             w.writeheader()
             w.writerows(rows)
     if args.png:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for dev in sorted({r["device"] for r in rows}):
-            rr = [r for r in rows if r["device"] == dev]
-            ax.loglog([r["particles"] for r in rr], [r["step_ms"] for r in rr], "o-", label=f"{dev} total")
-            ax.loglog([r["particles"] for r in rr], [r["ppe_solve_ms"] for r in rr], "x--", label=f"{dev} PPE solve")
-        ax.set_xlabel("particles")
-        ax.set_ylabel("ms per step")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend()
-        fig.savefig(args.png, dpi=120, bbox_inches="tight")
+        plot(rows, args.png)
 
 
 if __name__ == "__main__":
