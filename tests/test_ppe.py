@@ -131,6 +131,26 @@ def test_amg_failure_falls_back_to_the_other_hierarchy(caplog):
     assert not rep.converged
 
 
+def test_split_fluid_stops_with_a_diagnostic():
+    """A fluid particle out of every other's reach makes the PPE singular beyond its constant null vector.
+    The direct (LU) path used for small systems used to end the run with SuperLU's traceback ("Factor is exactly
+    singular", a low-viscosity static bubble after it diverged, docs/stability.md 2.1); it now raises PPEError, which
+    the simulation reports as a one-line stop naming the number of groups."""
+    from warpsph.ppe.solve import PPEError, PressureSolver
+
+    n = 10
+    lap = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tolil()
+    lap[0, 0] = lap[n - 1, n - 1] = 1.0
+    one = sp.kronsum(lap, lap)
+    # a particle with no neighbour left: its row (diagonal = minus the sum of the off-diagonals) is zero
+    A = sp.csr_matrix(sp.block_diag([one, sp.csr_matrix((1, 1))]))
+    b = np.random.default_rng(1).standard_normal(A.shape[0])
+    with pytest.raises(PPEError, match="form 2 groups"):
+        PressureSolver(precond="lu").solve(A, b, np.zeros_like(b), np.ones_like(b))
+    _, rep = PressureSolver(precond="lu").solve(sp.csr_matrix(one), b[: n * n], np.zeros(n * n), np.ones(n * n))
+    assert rep.converged  # one connected box: solved
+
+
 @pytest.mark.parametrize("graph", [False, True])
 def test_device_solver_matches_host(device, graph):
     """The device AMG-PCG (ELL storage, scalars on the device; eager or replayed as one captured graph) reaches the

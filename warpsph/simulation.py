@@ -20,7 +20,7 @@ from .config import Case
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler
-from .ppe.solve import PressureSolver
+from .ppe.solve import PPEError, PressureSolver
 from .state import ParticleState, SphParams, make_state
 from .shifting import Shifting
 from .surface_tension import Interface
@@ -201,7 +201,10 @@ class Simulation:
             dt, limit = self.choose_dt(t_target)
             if dt < self.case.solver.dt_min:
                 raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: time step {dt:.3g} s ({limit}) fell below solver.dt_min = {self.case.solver.dt_min:g} s")
-            rep = step(self, dt, limit)
+            try:
+                rep = step(self, dt, limit)
+            except PPEError as e:
+                raise SimulationError(f"step {self.steps + 1}, t = {self.t:.6g} s: {e}") from None
             self.steps += 1
             self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
             self.last_report = rep

@@ -37,6 +37,10 @@ log = logging.getLogger("warpsph")
 FALLBACK_FACTOR = 5  # iterations of the last-try solve, in units of solver.ppe_maxiter
 
 
+class PPEError(RuntimeError):
+    """The PPE cannot be solved at all (not merely slowly); the simulation turns it into a stop with a diagnostic."""
+
+
 @dataclass
 class SolveReport:
     iterations: int
@@ -70,7 +74,17 @@ class PressureSolver:
             # exact factorisation of A + e0 e0^T (SPD: the constant null vector is pinned at row 0)
             Areg = A.tocsc(copy=True)
             Areg[0, 0] += A[0, 0]
-            self.lu = sla.splu(Areg, permc_spec="COLAMD")
+            try:
+                self.lu = sla.splu(Areg, permc_spec="COLAMD")
+            except RuntimeError as e:  # SuperLU: "Factor is exactly singular"
+                # Beyond the pinned constant, A is singular when the fluid has split into groups that see no
+                # particle of the others (each group adds a constant to the null space): seen once a run had
+                # diverged (a low-viscosity static bubble, docs/stability.md 2.1).
+                from scipy.sparse.csgraph import connected_components
+
+                groups = connected_components(A, directed=False)[0]
+                raise PPEError(f"the PPE matrix is singular (LU: {e}): the fluid particles form {groups} groups out of "
+                               "each other's reach, so the run diverged before this step") from None
             self.lu_op = sla.LinearOperator(A.shape, matvec=self.lu.solve, dtype=np.float64)
             self.ml = self.lu_op
             self.steps_since_build = 0
