@@ -84,7 +84,10 @@ def main():
     ap.add_argument("--from-csv", default=None, help="comma-separated CSV files of earlier runs: only plot them (--png)")
     args = ap.parse_args()
     if args.from_csv:
-        rows = [r for f in args.from_csv.split(",") for r in csv.DictReader(open(f))]
+        rows = []
+        for name in args.from_csv.split(","):
+            with open(name, newline="") as f:
+                rows += list(csv.DictReader(f))
         plot(rows, args.png or "bench_step.png")
         return
     wp.init()

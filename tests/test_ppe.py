@@ -134,8 +134,9 @@ def test_amg_failure_falls_back_to_the_other_hierarchy(caplog):
 def test_split_fluid_stops_with_a_diagnostic():
     """A fluid particle out of every other's reach makes the PPE singular beyond its constant null vector.
     The direct (LU) path used for small systems used to end the run with SuperLU's traceback ("Factor is exactly
-    singular", a low-viscosity static bubble after it diverged, docs/stability.md 2.1); it now raises PPEError, which
-    the simulation reports as a one-line stop naming the number of groups."""
+    singular", a low-viscosity static bubble after it diverged, docs/stability.md 2.1) and the AMG path with "did not
+    reach ppe_tol"; both now raise PPEError, which the simulation reports as a one-line stop naming the number of
+    groups."""
     from warpsph.ppe.solve import PPEError, PressureSolver
 
     n = 10
@@ -145,8 +146,9 @@ def test_split_fluid_stops_with_a_diagnostic():
     # a particle with no neighbour left: its row (diagonal = minus the sum of the off-diagonals) is zero
     A = sp.csr_matrix(sp.block_diag([one, sp.csr_matrix((1, 1))]))
     b = np.random.default_rng(1).standard_normal(A.shape[0])
-    with pytest.raises(PPEError, match="form 2 groups"):
-        PressureSolver(precond="lu").solve(A, b, np.zeros_like(b), np.ones_like(b))
+    for precond in ("lu", "amg"):  # the direct path fails outright, AMG-CG cannot converge: the same diagnosis
+        with pytest.raises(PPEError, match="form 2 groups"):
+            PressureSolver(precond=precond, maxiter=20).solve(A, b, np.zeros_like(b), np.ones_like(b))
     _, rep = PressureSolver(precond="lu").solve(sp.csr_matrix(one), b[: n * n], np.zeros(n * n), np.ones(n * n))
     assert rep.converged  # one connected box: solved
 

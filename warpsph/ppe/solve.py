@@ -41,6 +41,22 @@ class PPEError(RuntimeError):
     """The PPE cannot be solved at all (not merely slowly); the simulation turns it into a stop with a diagnostic."""
 
 
+def raise_if_split(A: sp.csr_matrix, detail: str) -> None:
+    """Raise PPEError if the fluid particles form more than one group out of each other's reach.
+
+    Each such group adds a constant to A's null space, so the PPE has no solution for a general b; the LU path
+    then fails outright and CG cannot converge. Seen once a run had diverged (a low-viscosity static bubble,
+    docs/stability.md section 2.1), where it had ended in SciPy's traceback. Called only after a failed solve.
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    groups = connected_components(A, directed=False)[0]
+    if groups > 1:
+        raise PPEError(f"the PPE matrix is singular ({detail}): the fluid particles form {groups} groups out of each "
+                       "other's reach (mid-run: they have scattered, the run diverged before this step; separate "
+                       "fluid bodies in one scene are not supported)")
+
+
 @dataclass
 class SolveReport:
     iterations: int
@@ -77,14 +93,8 @@ class PressureSolver:
             try:
                 self.lu = sla.splu(Areg, permc_spec="COLAMD")
             except RuntimeError as e:  # SuperLU: "Factor is exactly singular"
-                # Beyond the pinned constant, A is singular when the fluid has split into groups that see no
-                # particle of the others (each group adds a constant to the null space): seen once a run had
-                # diverged (a low-viscosity static bubble, docs/stability.md 2.1).
-                from scipy.sparse.csgraph import connected_components
-
-                groups = connected_components(A, directed=False)[0]
-                raise PPEError(f"the PPE matrix is singular (LU: {e}): the fluid particles form {groups} groups out of "
-                               "each other's reach, so the run diverged before this step") from None
+                raise_if_split(A, f"LU: {e}")
+                raise
             self.lu_op = sla.LinearOperator(A.shape, matvec=self.lu.solve, dtype=np.float64)
             self.ml = self.lu_op
             self.steps_since_build = 0
@@ -150,6 +160,8 @@ class PressureSolver:
             p, more, res, ok = self._fallback(A, b, p, res)
             iterations += more
             self.reset()  # the next step starts from a fresh hierarchy of the primary kind
+        if not ok:
+            raise_if_split(A, f"CG residual {res:.3g}")
         t2 = time.perf_counter()
         p = p - np.dot(vol, p) / vol.sum()
         self.steps_since_build += 1
