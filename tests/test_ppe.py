@@ -178,7 +178,7 @@ def test_device_solver_matches_host(device, graph):
         u[:nf, 0] = np.sin(np.pi * x[:nf, 0]) * np.cos(3 * x[:nf, 1] + k)
         u[:nf, 1] = np.cos(2 * x[:nf, 0] - k)
         sim.v_star.assign(u)
-        system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array)
+        system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, 0.0)
         A, b = csr_from_system(system)
         A, b = sp.csr_matrix(A, copy=True), b - b.mean()
         vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
@@ -224,8 +224,10 @@ def test_device_matrix_layouts_match_scipy(device):
 
 def test_density_relaxation_term_of_the_right_hand_side():
     """With u* = 0, no gravity and fixed walls the only right-hand side is the density-invariance term:
-    b_a = -V_a alpha (1 - Theta_a cell) / dt^2 (Asai et al. 2012), so a compressed particle (Theta cell > 1) gets a
-    positive b, i.e. a pressure above its neighbours' (A is positive semi-definite). alpha = 0 gives b = 0."""
+    b_a = -V_a alpha_dt (1 - Theta_a cell) / dt^2 (Asai et al. 2012), so a compressed particle (Theta cell > 1) gets a
+    positive b, i.e. a pressure above its neighbours' (A is positive semi-definite). alpha = 0 gives b = 0.
+    alpha_dt = alpha min(1, dt / dt_ref): a step shorter than the default coefficients' step dt_ref removes
+    proportionally less, so the rate alpha_dt / dt is the same for every shorter step."""
     rng = np.random.default_rng(3)
     for alpha in (0.0, 0.1):
         sim = Simulation(box_case(solver={"density_relaxation": alpha}), "cpu")
@@ -233,13 +235,31 @@ def test_density_relaxation_term_of_the_right_hand_side():
         x = sim.state.x.numpy().copy()
         x[:nf] += rng.uniform(-0.2, 0.2, (nf, 2)) * sim.case.dx
         sim.state.x.assign(x)
-        sim.dt_array.fill_(1e-3)
         sim.neighbors.build(sim.state.x, sim.params)
         update_density(sim)
         sim.v_star.zero_()
-        _, b = assemble_ppe(sim)
-        theta = sim.theta.numpy()[:nf].astype(np.float64)
-        expect = -(1.0 / theta) * alpha * (1.0 - theta * sim.params.wall_volume) / 1e-3**2
-        assert np.allclose(b, expect, rtol=1e-4, atol=1e-9 * max(1.0, np.abs(expect).max()))
-        if alpha > 0:  # compressed rows (Theta cell > 1) get b > 0, expanded ones b < 0
-            assert np.abs(b).max() > 0 and np.all(b * (theta * sim.params.wall_volume - 1.0) >= 0)
+        dt_ref = sim.stepper.reference_dt(0.0)
+        assert dt_ref == pytest.approx(0.125 * 0.05**2 / 0.01)  # the viscous bound with the default solver.visc
+        for dt, share in ((2 * dt_ref, 1.0), (dt_ref, 1.0), (dt_ref / 4, 0.25)):
+            sim.dt_array.fill_(dt)
+            assert sim.density_relaxation_for(dt) == pytest.approx(alpha * share)
+            _, b = assemble_ppe(sim)
+            theta = sim.theta.numpy()[:nf].astype(np.float64)
+            expect = -(1.0 / theta) * alpha * share * (1.0 - theta * sim.params.wall_volume) / dt**2
+            assert np.allclose(b, expect, rtol=1e-4, atol=1e-9 * max(1.0, np.abs(expect).max()))
+            if alpha > 0:  # compressed rows (Theta cell > 1) get b > 0, expanded ones b < 0
+                assert np.abs(b).max() > 0 and np.all(b * (theta * sim.params.wall_volume - 1.0) >= 0)
+
+
+def test_density_relaxation_rate_does_not_follow_the_step_coefficients():
+    """Halving solver.visc (the limit that rules this box) halves the steps but not the reference step, so the
+    density-invariance coefficient per step halves and its rate alpha_dt / dt stays the same."""
+    rates = []
+    for visc in (0.125, 0.0625):
+        sim = Simulation(box_case(t_end=1.0, solver={"density_relaxation": 0.02, "visc": visc}), "cpu")
+        dt, limit = sim.choose_dt(sim.case.t_end)
+        assert limit == "viscous" and dt < 0.13 * 0.05**2 / 0.01
+        rates.append(sim.density_relaxation_for(dt) / dt)
+        assert sim.density_relaxation_for(dt) <= 0.02
+        assert sim.stepper.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
+    assert rates[1] == pytest.approx(rates[0], rel=0.05)  # equal up to landing on t_end in whole steps

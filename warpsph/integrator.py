@@ -53,14 +53,15 @@ def step(sim, dt: float, dt_limit: str = "") -> StepReport:
             sim.interface.compute(sim)  # 4 colour, normals (+ curvature, force when sigma > 0)
     with tm("predict_velocity"):
         predict_velocities(sim)  # 5
+    alpha = sim.density_relaxation_for(dt)  # the density-invariance term's share of this step (0: off)
     if sim.device_ppe is not None:  # CUDA: assemble and solve where the particles are
         with tm("ppe_assemble"):
-            system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array)  # 6
+            system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha)  # 6
         with tm("ppe_solve"):
             rep = sim.device_ppe.solve(system, sim.theta, sim.state.p)  # 7
     else:
         with tm("ppe_assemble"):
-            A, b = assemble_ppe(sim)  # 6
+            A, b = assemble_ppe(sim, alpha)  # 6
         with tm("ppe_solve"):
             rep = solve_ppe(sim, A, b)  # 7
     with tm("correct"):
@@ -102,9 +103,13 @@ def predict_velocities(sim) -> None:
     )
 
 
-def assemble_ppe(sim):
-    """A (scipy CSR, a view of the device arrays on the CPU) and b of the PPE at the current state."""
-    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array)
+def assemble_ppe(sim, alpha: float | None = None):
+    """A (scipy CSR, a view of the device arrays on the CPU) and b of the PPE at the current state.
+
+    alpha: the density-invariance coefficient of this step; None: the one for the step in sim.dt_array."""
+    if alpha is None:
+        alpha = sim.density_relaxation_for(float(sim.dt_array.numpy()[0]))
+    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha)
     return csr_from_system(system)
 
 

@@ -101,6 +101,9 @@ class Simulation:
                                                   graph=s.ppe_graph and self.device.startswith("cuda"))
             self.pressure_solver = self.device_ppe
         self.stepper = TimeStepper(case, nf, dev)
+        # alpha of the PPE's density-invariance term (Asai et al. 2012), 0: off; resolved by config.validate, and a
+        # Case built around it gets the same default
+        self.density_relax = density_relaxation(case)
         self.timer = PhaseTimer(profile)
         self.interface = None  # colour and normals: scenes with two or more phases only
         if len(case.phases) >= 2:
@@ -133,7 +136,6 @@ class Simulation:
         ny = max(1, round((c.domain.upper[1] - c.domain.lower[1]) / c.dx))
         prm.wall_volume = (c.domain.upper[0] - c.domain.lower[0]) / nx * (c.domain.upper[1] - c.domain.lower[1]) / ny
         prm.beta_max = c.solver.beta_max
-        prm.density_relax = density_relaxation(c)  # resolved by config.validate; a Case built around it gets the same default
         prm.fluid_count = self.state.fluid_count
         return prm
 
@@ -195,6 +197,21 @@ class Simulation:
             return remaining, name
         n = math.ceil(remaining / dt - 1e-9)
         return remaining / n, name
+
+    def density_relaxation_for(self, dt: float) -> float:
+        """This step's coefficient of the density-invariance term: alpha * min(1, dt / dt_ref).
+
+        solver.density_relaxation = alpha is the fraction of the number-density error removed in a step of the
+        reference size dt_ref, the step the default time-step coefficients would take now (TimeStepper.reference_dt);
+        a shorter step removes proportionally less. So the relaxation rate alpha / dt_ref does not change when
+        solver.cfl, visc, capillary or dt_max shorten the steps, and the run converges as they do: with alpha per
+        step (as Asai et al. 2012 write it), halving the steps doubled the rate and moved Hysing TC1's y_c(3) at
+        dx = 1/80 by +0.35 % (docs/validation.md section 2).
+        """
+        alpha = self.density_relax
+        if alpha <= 0.0:
+            return 0.0
+        return alpha * min(1.0, dt / self.stepper.reference_dt(self.u_max))
 
     def advance_to(self, t_target: float, on_step=None) -> None:
         """Step until t_target (landing on it exactly)."""

@@ -41,7 +41,6 @@ class SphParams:
     periodic_y: int  # 1 when periodic in y
     wall_volume: float  # volume of a wall particle, dx^2 [m^2]
     beta_max: float  # cap on the Morris ghost-velocity factor
-    density_relax: float  # alpha of the PPE's density-invariance term (Asai et al. 2012), 0: off [-]
     fluid_count: int  # number of fluid particles (they come first)
 
 

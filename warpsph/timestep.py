@@ -13,7 +13,7 @@ import math
 
 import warp as wp
 
-from .config import Case
+from .config import Case, Solver
 from .state import SphParams
 
 BAD_NONFINITE = wp.constant(1)
@@ -65,29 +65,36 @@ def effective_nu_max(case: Case) -> float:
 
 class TimeStepper:
     def __init__(self, case: Case, fluid_count: int, device):
-        s = case.solver
+        self.fixed = self._fixed_limits(case, case.solver)
+        # the same limits with the default coefficients: the reference step of the density-invariance term
+        self.fixed_ref = self._fixed_limits(case, Solver())
         self.case = case
-        h = case.h
         self.device = device
         self.fluid_count = fluid_count
-        self.fixed: dict[str, float] = {}
-        nu_max = effective_nu_max(case)
-        if nu_max > 0:
-            self.fixed["viscous"] = s.visc * h * h / nu_max
-        g = math.hypot(*case.gravity)
-        if g > 0:
-            self.fixed["body force"] = s.force * math.sqrt(h / g)
-        st = case.surface_tension
-        if st is not None and st.sigma > 0:
-            rho_mean = sum(ph.rho0 for ph in case.phases) / len(case.phases)
-            self.fixed["capillary"] = s.capillary * math.sqrt(rho_mean * h**3 / (2 * math.pi * st.sigma))
-        if math.isfinite(s.dt_max):
-            self.fixed["dt_max"] = s.dt_max
         walls = [case.wall(side) for side in ("bottom", "top", "left", "right")]
         self.wall_speed = max([math.hypot(*w.velocity) for w in walls if w is not None] + [0.0])
         self.v2 = wp.zeros(1, dtype=float, device=device)
         self.flag = wp.zeros(1, dtype=wp.int32, device=device)
         self.where = wp.zeros(1, dtype=wp.int32, device=device)
+
+    @staticmethod
+    def _fixed_limits(case: Case, s: Solver) -> dict[str, float]:
+        """The limits that do not depend on the flow, with the coefficients of s."""
+        h = case.h
+        fixed: dict[str, float] = {}
+        nu_max = effective_nu_max(case)
+        if nu_max > 0:
+            fixed["viscous"] = s.visc * h * h / nu_max
+        g = math.hypot(*case.gravity)
+        if g > 0:
+            fixed["body force"] = s.force * math.sqrt(h / g)
+        st = case.surface_tension
+        if st is not None and st.sigma > 0:
+            rho_mean = sum(ph.rho0 for ph in case.phases) / len(case.phases)
+            fixed["capillary"] = s.capillary * math.sqrt(rho_mean * h**3 / (2 * math.pi * st.sigma))
+        if math.isfinite(s.dt_max):
+            fixed["dt_max"] = s.dt_max
+        return fixed
 
     def check(self, state, prm: SphParams) -> tuple[float, int, int]:
         """(u_max [m/s], flag, particle index of a bad particle) in one host read-back."""
@@ -99,8 +106,15 @@ class TimeStepper:
         return math.sqrt(max(v2, 0.0)), int(self.flag.numpy()[0]), int(self.where.numpy()[0])
 
     def limits(self, u_max: float) -> dict[str, float]:
-        lim = dict(self.fixed)
+        return self._with_cfl(self.fixed, self.case.solver.cfl, u_max)
+
+    def reference_dt(self, u_max: float) -> float:
+        """The step the default coefficients (cfl, visc, force, capillary; no dt_max) would take now [s]."""
+        return min(self._with_cfl(self.fixed_ref, Solver().cfl, u_max).values(), default=math.inf)
+
+    def _with_cfl(self, fixed: dict[str, float], cfl: float, u_max: float) -> dict[str, float]:
+        lim = dict(fixed)
         u = max(u_max, self.wall_speed)
         if u > 0:
-            lim["CFL"] = self.case.solver.cfl * self.case.h / u
+            lim["CFL"] = cfl * self.case.h / u
         return lim

@@ -12,9 +12,11 @@ sum_b V_b (u*_b - u*_a) . grad_a W_ab over fluid neighbours; L^wall_a holds the 
 ghost pressure is known (boundaries.py), so wall particles are not unknowns.
 
 Density invariance (``solver.density_relaxation`` = alpha, by default 0.01 with surface tension, else 0; Asai et al. 2012, J. Appl. Math.
-2012:139583, their stabilised PPE): the right-hand side gains alpha (rho0 - rho*_a) / (rho0 Delta t^2), with
-rho*_a / rho0 = Theta_a * cell at the predicted positions, so a fraction alpha of the number-density error is
-removed per step. Why it is needed in closed boxes: the difference-form divergence does not sum to a
+2012:139583, their stabilised PPE): the right-hand side gains alpha_dt (rho0 - rho*_a) / (rho0 Delta t^2), with
+rho*_a / rho0 = Theta_a * cell at the predicted positions and alpha_dt = alpha min(1, Delta t / Delta t_ref) (the ``alpha``
+argument, from ``Simulation.density_relaxation_for``): a fraction alpha of the number-density error is removed per step
+of the size the default time-step coefficients give, and proportionally less per shorter step, so the rate does not
+depend on solver.cfl / visc / capillary / dt_max. Why it is needed in closed boxes: the difference-form divergence does not sum to a
 boundary flux (sum_a V_a div_a u = -2 sum_a V_a u_a . G_a, G_a = sum_b V_b grad_a W_ab over the fluid
 neighbours, the kernel-sum gradient of the particle arrangement), so b has a non-zero sum, and removing it uniformly (below) makes a uniform
 volume sink that drives a large-scale flow; through the arrangement's G it feeds itself (docs/stability.md
@@ -76,6 +78,7 @@ def fill_ppe_rows(
     indptr: wp.array(dtype=wp.int32),
     prm: SphParams,
     dt: wp.array(dtype=float),
+    alpha: float,
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
@@ -114,8 +117,8 @@ def fill_ppe_rows(
             lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
     data[row] = diag
     div[i] = div_i
-    # the density-invariance term (Asai et al. 2012): rho_a / rho0_a = Theta_a * cell, since m_a = rho0_a * cell
-    relax = prm.density_relax * (1.0 - theta[i] * prm.wall_volume) / (h * h)
+    # the density-invariance term (Asai et al. 2012), alpha = this step's alpha_dt: rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
+    relax = alpha * (1.0 - theta[i] * prm.wall_volume) / (h * h)
     b[i] = -vol_i * wp.float64(div_i / h - lap_wall + relax)
 
 
@@ -146,7 +149,8 @@ class PPEAssembler:
         self.div = wp.zeros(fluid_count, dtype=float, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
 
-    def assemble(self, sim_state, theta, v_star, nl, prm, dt) -> PPESystem:
+    def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float) -> PPESystem:
+        """alpha: this step's density-invariance coefficient (Simulation.density_relaxation_for)."""
         s = sim_state
         n = self.n
         self.meta.zero_()
@@ -161,7 +165,7 @@ class PPEAssembler:
         wp.launch(
             fill_ppe_rows,
             dim=n,
-            inputs=[s.x, v_star, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt],
+            inputs=[s.x, v_star, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt, float(alpha)],
             outputs=[self.indices, self.data, self.b, self.div],
             device=self.device,
         )
