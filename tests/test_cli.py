@@ -1,5 +1,6 @@
 """The command line: exit codes, the run folder, resolved.toml round trip, VTK frames readable."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -95,3 +96,22 @@ def test_info():
     """warpsph info prints the versions and the devices."""
     r = run_cli("info")
     assert r.returncode == 0 and "warp" in r.stdout and "devices" in r.stdout
+
+
+def test_provenance_marks_uncommitted_changes(tmp_path):
+    """resolved.toml's git_dirty: a run made from a modified checkout must not pass for its commit's."""
+    import shutil
+    import subprocess
+
+    from warpsph.io.run import git_dirty
+
+    if shutil.which("git") is None:
+        pytest.skip("git not installed")
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t", "GIT_COMMITTER_EMAIL": "t@t",
+           "PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path)}
+    (tmp_path / "a.py").write_text("x = 1\n")
+    for cmd in (["init", "-q"], ["add", "a.py"], ["commit", "-qm", "c"]):
+        subprocess.run(["git", "-C", str(tmp_path), *cmd], check=True, env=env)
+    assert not git_dirty(tmp_path)
+    (tmp_path / "a.py").write_text("x = 2\n")
+    assert git_dirty(tmp_path)

@@ -263,3 +263,10 @@ def test_density_relaxation_rate_does_not_follow_the_step_coefficients():
         assert sim.density_relaxation_for(dt) <= 0.02
         assert sim.stepper.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
     assert rates[1] == pytest.approx(rates[0], rel=0.05)  # equal up to landing on t_end in whole steps
+
+
+def test_density_relaxation_without_any_step_bound_keeps_alpha():
+    """A fluid at rest with no viscosity, gravity or surface tension has no reference step: alpha applies per step."""
+    sim = Simulation(box_case(nu=0.0, solver={"density_relaxation": 0.02}), "cpu")
+    assert sim.stepper.reference_dt(0.0) == float("inf")
+    assert sim.density_relaxation_for(1e-3) == 0.02

@@ -204,14 +204,17 @@ class Simulation:
         solver.density_relaxation = alpha is the fraction of the number-density error removed in a step of the
         reference size dt_ref, the step the default time-step coefficients would take now (TimeStepper.reference_dt);
         a shorter step removes proportionally less. So the relaxation rate alpha / dt_ref does not change when
-        solver.cfl, visc, capillary or dt_max shorten the steps, and the run converges as they do: with alpha per
+        solver.cfl, visc, capillary or dt_max shorten the steps, and the term's share of the answer does not grow as they
+        shrink: with alpha per
         step (as Asai et al. 2012 write it), halving the steps doubled the rate and moved Hysing TC1's y_c(3) at
-        dx = 1/80 by +0.35 % (docs/validation.md section 2).
+        dx = 1/80 by +0.34 % (docs/validation.md section 2.5). A scene with no time-step bound at all (no viscosity,
+        gravity, surface tension or motion) has no reference step and keeps alpha per step.
         """
         alpha = self.density_relax
         if alpha <= 0.0:
             return 0.0
-        return alpha * min(1.0, dt / self.stepper.reference_dt(self.u_max))
+        dt_ref = self.stepper.reference_dt(self.u_max)
+        return alpha * min(1.0, dt / dt_ref) if math.isfinite(dt_ref) else alpha
 
     def advance_to(self, t_target: float, on_step=None) -> None:
         """Step until t_target (landing on it exactly)."""

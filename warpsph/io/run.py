@@ -38,6 +38,17 @@ def git_commit() -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
+def git_dirty(here: Path | None = None) -> bool:
+    """True when tracked files of the checkout (of this package, or of `here`) differ from its commit."""
+    here = here or Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                             text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return out.returncode == 0 and bool(out.stdout.strip())
+
+
 def provenance(device: str) -> dict:
     import pyamg
     import warp as wp
@@ -57,6 +68,8 @@ def provenance(device: str) -> dict:
     commit = git_commit()
     if commit:
         info["git_commit"] = commit
+        if git_dirty():
+            info["git_dirty"] = True  # uncommitted changes to tracked files: the code that ran is not git_commit's
     if device.startswith("cuda"):
         try:
             info["device_name"] = wp.get_device(device).name
