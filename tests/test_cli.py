@@ -101,7 +101,6 @@ def test_info():
 def test_provenance_marks_uncommitted_changes(tmp_path):
     """resolved.toml's git_dirty: a run made from a modified checkout must not pass for its commit's."""
     import shutil
-    import subprocess
 
     from warpsph.io.run import git_dirty
 

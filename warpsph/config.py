@@ -338,7 +338,7 @@ def validate(case: Case) -> Case:
     if not 0.0 <= s.void_stop < 1.0:
         _fail("solver.void_stop", f"must lie in [0, 1) (a fraction of the lattice's number density), got {s.void_stop:g}")
     if s.density_relaxation is not None and not 0.0 <= s.density_relaxation <= 1.0:
-        _fail("solver.density_relaxation", f"must lie in [0, 1] (the fraction of the number-density error the PPE removes per step), got {s.density_relaxation:g}")
+        _fail("solver.density_relaxation", f"must lie in [0, 1] (the fraction of the number-density error the PPE removes per step of the default coefficients' size), got {s.density_relaxation:g}")
     if s.beta_max < 1.0:
         _fail("solver.beta_max", f"must be >= 1, got {s.beta_max:g}")
     if s.ppe_tol >= 1.0:
