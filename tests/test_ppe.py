@@ -348,3 +348,30 @@ def test_reprojection_rate_is_the_seed_projection_at_the_default_steps():
             f = sim.fields()
             out.append(np.concatenate([f["x"].ravel(), f["v"].ravel(), f["p"].ravel()]))
         assert np.array_equal(out[0], out[1])
+
+
+def test_renormalised_divergence_is_exact_for_linear_fields():
+    """solver.divergence = "renormalised": the PPE source's divergence of u = A x on a disordered box equals tr A on every
+    particle away from the walls to float32 round-off (its kernel gradient carries the correction matrix
+    (sum_b V_b grad W_ab (x) r_ba)^-1); the difference form misses it by several per cent there. Both are exact for a
+    uniform flow. The test reads b = -V div u / dt with no gravity, no walls moving and the fluid at rest in u^n."""
+    rng = np.random.default_rng(11)
+    A = np.array([[0.7, -0.4], [0.9, -0.2]])  # tr A = 0.5
+    err = {}
+    for mode in ("difference", "renormalised"):
+        sim = Simulation(box_case(solver={"divergence": mode, "reprojection": "step"}), "cpu")
+        nf = sim.state.fluid_count
+        _disorder(sim, np.random.default_rng(7))
+        x = sim.state.x.numpy().astype(np.float64)
+        n = sim.state.particle_count
+        sim.state.v.assign(np.zeros((n, 2), np.float32))
+        sim.dt_array.fill_(1e-3)
+        for label, u, expect in (("linear", x @ A.T, np.trace(A)), ("uniform", np.tile([0.3, -0.8], (n, 1)), 0.0)):
+            u[nf:] = 0.0
+            sim.v_star.assign(u.astype(np.float32))
+            _, b = assemble_ppe(sim, 0.0, 0.0)
+            div = -b * sim.theta.numpy()[:nf] * 1e-3
+            inner = _interior(x[:nf], 3.5 * sim.case.h)
+            err[mode, label] = np.abs(div[inner] - expect).max()
+    assert err["renormalised", "linear"] < 1e-4 and err["renormalised", "uniform"] < 1e-4 and err["difference", "uniform"] < 1e-4
+    assert err["difference", "linear"] > 0.01

@@ -152,6 +152,10 @@ class Solver:
     # "rate": the fraction dt / dt_ref of a step of the default coefficients' size dt_ref (all of it at the default
     # steps), so shorter steps do not re-project u^n more often per second; "step": all of it every step (the seed)
     reprojection: str = "rate"
+    # the PPE source's divergence (docs/method.md, "Renormalised divergence"): "difference" (Cummins & Rudman's
+    # difference form, the seed) or "renormalised" (its kernel gradient multiplied by the particle's correction matrix
+    # (sum_b V_b grad W_ab (x) r_ba)^-1 (Bonet & Lok 1999), exact for linear velocity fields on any arrangement)
+    divergence: str = "difference"
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
@@ -353,6 +357,8 @@ def validate(case: Case) -> Case:
         _fail("solver.viscous_transpose_density", f'must be "particle" or "pair", got {s.viscous_transpose_density!r}')
     if s.reprojection not in ("rate", "step"):
         _fail("solver.reprojection", f'must be "rate" or "step", got {s.reprojection!r}')
+    if s.divergence not in ("difference", "renormalised"):
+        _fail("solver.divergence", f'must be "difference" or "renormalised", got {s.divergence!r}')
     if s.viscous not in ("morris", "cleary"):
         _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
     if s.ppe_precond not in ("auto", "amg", "lu", "jacobi"):

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import warp as wp
 
 from ..boundaries import wall_pressure_jump
@@ -92,6 +93,7 @@ def fill_ppe_rows(
     dt: wp.array(dtype=float),
     alpha: float,
     keep: float,
+    corr: wp.array(dtype=wp.mat22),
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
@@ -110,6 +112,7 @@ def fill_ppe_rows(
     diag = wp.float64(0.0)
     div_i = float(0.0)
     lap_wall = float(0.0)
+    ki = corr[i]
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         r = pair_vector(xi, x[j], prm)
@@ -120,7 +123,7 @@ def fill_ppe_rows(
         f = wp.dot(r, gw) / (rr * rr + prm.eta2)
         if tag[j] == TAG_FLUID:
             vol_j = 1.0 / theta[j]
-            div_i += vol_j * wp.dot((v_star[j] - ui) - keep * (v_old[j] - u0i), gw)
+            div_i += vol_j * wp.dot((v_star[j] - ui) - keep * (v_old[j] - u0i), ki * gw)
             w = -(vol_i * wp.float64(vol_j)) * wp.float64(4.0 / (rho_i + rho[j])) * wp.float64(f)
             indices[k_out] = j
             data[k_out] = -w
@@ -134,6 +137,27 @@ def fill_ppe_rows(
     # the density-invariance term (Asai et al. 2012), alpha = this step's alpha_dt: rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
     relax = alpha * (1.0 - theta[i] * prm.wall_volume) / (h * h)
     b[i] = -vol_i * wp.float64(div_i / h - lap_wall + relax)
+
+
+@wp.kernel
+def compute_gradient_correction(
+    x: wp.array(dtype=wp.vec2), theta: wp.array(dtype=float), tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32), prm: SphParams, corr: wp.array(dtype=wp.mat22),
+):
+    i = wp.tid()
+    m = wp.mat22(0.0, 0.0, 0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            r = pair_vector(x[i], x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0:
+                m += (1.0 / theta[j]) * wp.outer(grad_w_quintic(r, rr, prm.h), -r)
+    c = wp.identity(n=2, dtype=float)
+    d = wp.determinant(m)
+    if d > 0.1:
+        c = wp.inverse(m)
+    corr[i] = c
 
 
 @dataclass
@@ -152,7 +176,7 @@ class PPESystem:
 class PPEAssembler:
     """Owns the CSR buffers (grown as needed, reused between steps)."""
 
-    def __init__(self, fluid_count: int, device):
+    def __init__(self, fluid_count: int, device, renormalised: bool = False):
         self.n = fluid_count
         self.device = device
         self.counts = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
@@ -162,6 +186,9 @@ class PPEAssembler:
         self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
         self.div = wp.zeros(fluid_count, dtype=float, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
+        # the divergence's kernel-gradient correction (solver.divergence): per particle, or the identity for all
+        self.renormalised = renormalised
+        self.corr = wp.array(np.tile(np.eye(2, dtype=np.float32), (fluid_count, 1, 1)), dtype=wp.mat22, device=device)
 
     def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0) -> PPESystem:
         """alpha: this step's density-invariance coefficient (Simulation.ppe_shares); keep: the share of
@@ -177,11 +204,13 @@ class PPEAssembler:
             cap = int(nnz * 1.25) + 16
             self.indices = wp.zeros(cap, dtype=wp.int32, device=self.device)
             self.data = wp.zeros(cap, dtype=wp.float64, device=self.device)
+        if self.renormalised:
+            wp.launch(compute_gradient_correction, dim=n, inputs=[s.x, theta, s.tag, nl.start, nl.nbr, prm], outputs=[self.corr], device=self.device)
         wp.launch(
             fill_ppe_rows,
             dim=n,
             inputs=[s.x, v_star, s.v, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt,
-                    float(alpha), float(keep)],
+                    float(alpha), float(keep), self.corr],
             outputs=[self.indices, self.data, self.b, self.div],
             device=self.device,
         )
