@@ -116,6 +116,30 @@ def test_start_up_converges_in_the_step_with_reprojection_at_a_rate():
         assert np.all((ratios > lo) & (ratios < hi)), (mode, v, ratios)
 
 
+def test_closed_box_net_volume_flux_with_the_renormalised_divergence():
+    """An incompressible flow filling a closed box has no net volume flux (sum V v_y = 0). Hysing TC1 at dx = 1/20 to
+    t = 1 s: with the difference-form divergence the fluid's mean v_y reaches 2.9 % of v_c (0.9 s; 1.1 % at 1/40,
+    0.29 % at 1/80: the PPE's compatibility defect, docs/validation.md section 2.7); with solver.divergence =
+    "renormalised" it stays below 0.7 % (measured). Bound: 1 % of v_c, a third of the 3 % v_max acceptance, which the
+    difference form must fail here (so the measurement can tell the two apart)."""
+    from warpsph.config import load_case
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "cases" / "bubble_hysing_tc1.toml"
+    worst = {}
+    for mode in ("difference", "renormalised"):
+        sim = Simulation(load_case(path, ["dx=1/20", "t_end=1.0", f"solver.divergence={mode}"]), "cpu")
+        nf = sim.state.fluid_count
+        w = 0.0
+        for t in np.arange(0.5, 1.0001, 0.1):
+            sim.advance_to(t)
+            vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
+            flux = (vol * sim.state.v.numpy()[:nf, 1]).sum() / vol.sum()
+            w = max(w, abs(flux) / sim.metrics()["v_c"])
+        worst[mode] = w
+    assert worst["difference"] > 0.01 and worst["renormalised"] < 0.01, worst
+
+
 def _lattice(dx, inside):
     g = np.arange(0.5 * dx, 1.0, dx)
     X, Y = np.meshgrid(g, np.arange(0.5 * dx, 2.0, dx))
