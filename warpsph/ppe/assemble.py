@@ -34,6 +34,11 @@ default coefficients' step (Simulation.step_fraction) removes only gamma of it: 
 u* - keep u^n, keep = 1 - gamma, in the divergence and in the wall jump. The increment dt a is projected whole.
 At the default coefficients gamma = 1 and this is the seed's projection exactly; "step" keeps it at every step size.
 
+Renormalised divergence (``solver.divergence = "renormalised"``, default "difference"): the kernel gradient of the
+divergence (not of the Laplacian, the gradient or the walls) is multiplied by the particle's Bonet & Lok (1999) correction
+matrix (``compute_gradient_correction``), so the source is exact for linear velocity fields on any arrangement; it
+lowered the net volume flux of Hysing TC1's closed box (docs/validation.md section 2.7).
+
 Null space: with walls and periodic sides only (no free surface) A has the constant vector as its
 null space. ``solve.py`` projects b onto the range (subtracts its mean) and fixes the gauge by
 setting the volume-weighted mean fluid pressure to zero.
@@ -112,7 +117,7 @@ def fill_ppe_rows(
     diag = wp.float64(0.0)
     div_i = float(0.0)
     lap_wall = float(0.0)
-    ki = corr[i]
+    ki = corr[i % corr.shape[0]]  # one identity matrix for all rows unless solver.divergence = "renormalised"
     for k in range(start[i], start[i + 1]):
         j = nbr[k]
         r = pair_vector(xi, x[j], prm)
@@ -144,6 +149,9 @@ def compute_gradient_correction(
     x: wp.array(dtype=wp.vec2), theta: wp.array(dtype=float), tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32),
     nbr: wp.array(dtype=wp.int32), prm: SphParams, corr: wp.array(dtype=wp.mat22),
 ):
+    """K_a = (sum_b V_b grad_a W_ab (x) r_ba)^-1 over fluid neighbours (Bonet & Lok 1999): with grad W replaced by
+    K_a grad W the difference-form divergence is exact for linear velocity fields (solver.divergence = "renormalised").
+    On a full lattice K_a = I; a particle whose matrix is near singular (det < 0.1: few neighbours on one side) keeps I."""
     i = wp.tid()
     m = wp.mat22(0.0, 0.0, 0.0, 0.0)
     for k in range(start[i], start[i + 1]):
@@ -186,9 +194,10 @@ class PPEAssembler:
         self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
         self.div = wp.zeros(fluid_count, dtype=float, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
-        # the divergence's kernel-gradient correction (solver.divergence): per particle, or the identity for all
+        # the divergence's kernel-gradient correction (solver.divergence): one matrix per particle, or one identity for all
         self.renormalised = renormalised
-        self.corr = wp.array(np.tile(np.eye(2, dtype=np.float32), (fluid_count, 1, 1)), dtype=wp.mat22, device=device)
+        self.corr = wp.array(np.tile(np.eye(2, dtype=np.float32), (fluid_count if renormalised else 1, 1, 1)), dtype=wp.mat22,
+                             device=device)
 
     def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0) -> PPESystem:
         """alpha: this step's density-invariance coefficient (Simulation.ppe_shares); keep: the share of
