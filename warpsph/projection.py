@@ -69,7 +69,7 @@ def compute_divergence(
     prm: SphParams,
     div: wp.array(dtype=float),
 ):
-    """Difference-form div u over fluid neighbours (the operator of the PPE right-hand side) [1/s]."""
+    """Difference-form div u over fluid neighbours (the PPE right-hand side's operator with solver.divergence = "difference") [1/s]."""
     i = wp.tid()
     acc = float(0.0)
     for k in range(start[i], start[i + 1]):
