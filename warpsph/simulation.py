@@ -94,19 +94,20 @@ class Simulation:
         self.grad_v = wp.zeros(nf if self.viscosity_jump else 1, dtype=wp.mat22, device=dev)
         self.dt_array = wp.zeros(1, dtype=float, device=dev)
         self.neighbors = NeighborList(n, nf, self.params, dev)
-        self.assembler = PPEAssembler(nf, dev, renormalised=case.solver.divergence == "renormalised",
-                                      compatible=case.solver.divergence == "compatible")
         s = case.solver
+        backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if self.device.startswith("cuda") else "host")
+        graph = s.ppe_graph and self.device.startswith("cuda")
+        self.assembler = PPEAssembler(nf, dev, renormalised=s.divergence == "renormalised", compatible=s.divergence == "compatible",
+                                      psi_backend=backend, graph=graph)
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
         self.device_ppe = None
-        backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if self.device.startswith("cuda") else "host")
         if backend == "device":
             from .ppe.device_amg import DevicePressureSolver
 
             self.device_ppe = DevicePressureSolver(nf, dev, s.ppe_tol, s.ppe_maxiter, s.ppe_rebuild_factor, s.ppe_rebuild_every,
-                                                  graph=s.ppe_graph and self.device.startswith("cuda"))
+                                                  graph=graph)
             self.pressure_solver = self.device_ppe
         self.stepper = TimeStepper(case, nf, dev)
         # alpha of the PPE's density-invariance term (Asai et al. 2012), 0: off; resolved by config.validate, and a

@@ -213,6 +213,34 @@ def compatible_divergence_change(
     b[i] = b[i] - wp.float64(d / (theta[i] * dt[0]))
 
 
+@wp.kernel
+def graph_laplacian_rows(indptr: wp.array(dtype=wp.int32), indices: wp.array(dtype=wp.int32), data: wp.array(dtype=wp.float64),
+                         rho: wp.array(dtype=float), out: wp.array(dtype=wp.float64)):
+    """The density-free graph Laplacian of the PPE's pattern (solver.divergence = "compatible", device backend): the
+    PPE's off-diagonals times (rho_a + rho_b) / 2, each row's diagonal (its first entry, fill_ppe_rows) minus their sum."""
+    i = wp.tid()
+    first = indptr[i]
+    diag = wp.float64(0.0)
+    for k in range(first + 1, indptr[i + 1]):
+        w = data[k] * wp.float64(0.5 * (rho[i] + rho[indices[k]]))
+        out[k] = w
+        diag -= w
+    out[first] = diag
+
+
+@wp.kernel
+def split_vec2(v: wp.array(dtype=wp.vec2), x: wp.array(dtype=wp.float64), y: wp.array(dtype=wp.float64)):
+    i = wp.tid()
+    x[i] = wp.float64(v[i][0])
+    y[i] = wp.float64(v[i][1])
+
+
+@wp.kernel
+def join_vec2(x: wp.array(dtype=float), y: wp.array(dtype=float), v: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    v[i] = wp.vec2(x[i], y[i])
+
+
 @dataclass
 class PPESystem:
     """Device CSR arrays of A and b (float64); valid until the next assembly."""
@@ -229,7 +257,8 @@ class PPESystem:
 class PPEAssembler:
     """Owns the CSR buffers (grown as needed, reused between steps)."""
 
-    def __init__(self, fluid_count: int, device, renormalised: bool = False, compatible: bool = False):
+    def __init__(self, fluid_count: int, device, renormalised: bool = False, compatible: bool = False,
+                 psi_backend: str = "host", graph: bool = False):
         self.n = fluid_count
         self.device = device
         self.counts = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
@@ -243,16 +272,29 @@ class PPEAssembler:
         self.renormalised = renormalised
         self.corr = wp.array(np.tile(np.eye(2, dtype=np.float32), (fluid_count if renormalised else 1, 1, 1)), dtype=wp.mat22,
                              device=device)
-        # solver.divergence = "compatible": the pair-vector correction psi (a graph-Laplacian solve on the host, either device)
+        # solver.divergence = "compatible": the pair-vector correction psi, a graph-Laplacian solve on the host (pyamg)
+        # or, with psi_backend = "device" (the PPE's own backend), one device AMG-PCG per component
         self.compatible = compatible
+        self.psi_backend = psi_backend
         if compatible:
-            from .solve import PressureSolver
-
             self.vg = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
             self.psi = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
-            self.psi_host = np.zeros((fluid_count, 2))
-            self.psi_solver = PressureSolver(1e-6, 400)  # psi only needs the sum of A~_ab to 1e-6 of |V G|
-            self.psi_residual = 0.0  # the last step's max |sum_b A~_ab - t_a| / max |V_a G_a| (a check of the solve)
+            # psi only needs the sum of A~_ab to 1e-6 of |V G|
+            if psi_backend == "device":
+                from .device_amg import DevicePressureSolver
+
+                self.psi_solvers = [DevicePressureSolver(fluid_count, device, 1e-6, 400, 1.5, 100, graph=graph) for _ in range(2)]
+                self.psi_rhs = [wp.zeros(fluid_count, dtype=wp.float64, device=device) for _ in range(2)]
+                self.psi_part = [wp.zeros(fluid_count, dtype=float, device=device) for _ in range(2)]
+                self.lap_data = wp.zeros(1, dtype=wp.float64, device=device)
+            else:
+                from .solve import PressureSolver
+
+                self.psi_host = np.zeros((fluid_count, 2))
+                self.psi_solver = PressureSolver(1e-6, 400)
+            # the last step's check of the solve: on the host max |sum_b A~_ab - t_a| / max |V_a G_a|; on the device the
+            # larger of the two components' relative residuals ||L psi - V G|| / ||V G|| (what the solver measured)
+            self.psi_residual = 0.0
 
     def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0) -> PPESystem:
         """alpha: this step's density-invariance coefficient (Simulation.ppe_shares); keep: the share of
@@ -279,21 +321,52 @@ class PPEAssembler:
             device=self.device,
         )
         if self.compatible:
-            self._compatible_divergence(s, theta, v_star, nl, prm, dt, keep, nnz)
+            self._compatible_divergence(s, theta, v_star, nl, prm, dt, keep, nnz, max_row)
         return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)
 
-    def _compatible_divergence(self, s, theta, v_star, nl, prm, dt, keep, nnz) -> None:
+    def _compatible_divergence(self, s, theta, v_star, nl, prm, dt, keep, nnz, max_row) -> None:
         """Correct the fluid pair vectors so that their sum at each particle is the walls' share only (docs/method.md,
         "Compatible divergence"): solve L psi = V G (both components), L the density-free graph Laplacian of the PPE's
         pattern (w_ab = -2 V_a V_b F_ab, the PPE's weights times (rho_a + rho_b) / 2), then add the change to div and b.
         With it the volume sum of the divergence is a wall term, so b's sum nearly vanishes and the solver removes
         (almost) nothing uniformly; the divergence of a uniform velocity stays zero (difference form)."""
-        import scipy.sparse as sp
-
-        from .solve import PPEError
-
         n = self.n
         wp.launch(kernel_gradient_sum, dim=n, inputs=[s.x, theta, s.tag, nl.start, nl.nbr, prm], outputs=[self.vg], device=self.device)
+        if self.psi_backend == "device":
+            self._psi_on_device(s, theta, nnz, max_row)
+        else:
+            self._psi_on_host(s, theta, nnz)
+        wp.launch(compatible_divergence_change, dim=n,
+                  inputs=[s.x, v_star, s.v, theta, s.tag, self.psi, nl.start, nl.nbr, prm, dt, float(keep)],
+                  outputs=[self.b, self.div], device=self.device)
+
+    def _psi_failed(self, rep) -> None:
+        from .solve import PPEError
+
+        raise PPEError(f"solver.divergence = \"compatible\": the correction's graph-Laplacian solve did not converge "
+                       f"(relative residual {rep.residual:.1e} after {rep.iterations} iterations)")
+
+    def _psi_on_device(self, s, theta, nnz, max_row) -> None:
+        n = self.n
+        if self.lap_data.shape[0] < self.data.shape[0]:
+            self.lap_data = wp.zeros(self.data.shape[0], dtype=wp.float64, device=self.device)
+        wp.launch(graph_laplacian_rows, dim=n, inputs=[self.indptr, self.indices, self.data, s.rho], outputs=[self.lap_data],
+                  device=self.device)
+        wp.launch(split_vec2, dim=n, inputs=[self.vg], outputs=self.psi_rhs, device=self.device)
+        worst = 0.0
+        for c in range(2):
+            system = PPESystem(self.indptr, self.indices, self.lap_data, self.psi_rhs[c], n, nnz, max_row)
+            rep = self.psi_solvers[c].solve(system, theta, self.psi_part[c])
+            if not rep.converged:
+                self._psi_failed(rep)
+            worst = max(worst, rep.residual)
+        self.psi_residual = worst
+        wp.launch(join_vec2, dim=n, inputs=self.psi_part, outputs=[self.psi], device=self.device)
+
+    def _psi_on_host(self, s, theta, nnz) -> None:
+        import scipy.sparse as sp
+
+        n = self.n
         indptr = self.indptr.numpy()[: n + 1]
         indices = self.indices.numpy()[:nnz]
         rho = s.rho.numpy()[:n].astype(np.float64)
@@ -311,12 +384,8 @@ class PPEAssembler:
         for c in range(2):
             psi[:, c], rep = self.psi_solver.solve(L, rhs[:, c].copy(), self.psi_host[:, c], vol)
             if not rep.converged:
-                raise PPEError(f"solver.divergence = \"compatible\": the correction's graph-Laplacian solve did not converge "
-                               f"(relative residual {rep.residual:.1e} after {rep.iterations} iterations)")
+                self._psi_failed(rep)
         self.psi_host = psi
         res = (L @ psi) - (rhs - rhs.mean(axis=0))
         self.psi_residual = float(np.abs(res).max() / max(np.abs(rhs).max(), 1e-300))
         self.psi.assign(psi.astype(np.float32))
-        wp.launch(compatible_divergence_change, dim=n,
-                  inputs=[s.x, v_star, s.v, theta, s.tag, self.psi, nl.start, nl.nbr, prm, dt, float(keep)],
-                  outputs=[self.b, self.div], device=self.device)
