@@ -350,10 +350,10 @@ def test_reprojection_rate_is_the_seed_projection_at_the_default_steps():
         assert np.array_equal(out[0], out[1])
 
 
-def _source_box(divergence, **solver):
+def _source_box(divergence, device="cpu", **solver):
     """A box disordered by +-0.2 dx, fluid at rest in u^n, dt = 1e-3 s, the PPE source's divergence set to `divergence`
     (reprojection "step", so b = -V div u* / dt with no gravity and no walls moving): (sim, x [float64], nf, n)."""
-    sim = Simulation(box_case(solver={"divergence": divergence, "reprojection": "step", **solver}), "cpu")
+    sim = Simulation(box_case(solver={"divergence": divergence, "reprojection": "step", **solver}), device)
     _disorder(sim, np.random.default_rng(7))
     n = sim.state.particle_count
     sim.state.v.assign(np.zeros((n, 2), np.float32))
@@ -414,15 +414,15 @@ def test_compatible_divergence_sums_to_a_wall_term():
     assert out["compatible", "uniform"] < 1e-4 and out["difference", "uniform"] < 1e-4
 
 
-def test_compatible_divergence_device_backend_matches_the_host():
-    """The psi solve on the PPE's device backend (one AMG-PCG per component, run here on the CPU device) gives the host's
-    (pyamg) PPE source: both solve L psi = V G to a relative residual of 1e-6, and b depends on psi linearly through
-    differences psi_a - psi_b, so the two b agree to a few 1e-6 of max |b| (float32 psi); the difference form's b differs
-    from either by 1e-2 or more of it, so the comparison can fail."""
+def test_compatible_divergence_device_backend_matches_the_host(device):
+    """The psi solve on the PPE's device backend (one AMG-PCG per component; on CUDA in CUDA graphs) gives the host's
+    (pyamg, CPU) PPE source: both solve L psi = V G to a relative residual of 1e-6, and b depends on psi linearly through
+    differences psi_a - psi_b, so the two b agree to a few 1e-6 of max |b| (float32 psi and assembly); the difference
+    form's b differs from either by 1e-2 or more of it, so the comparison can fail."""
     rng = np.random.default_rng(5)
     bs = {}
     for label, mode, backend in (("host", "compatible", "host"), ("device", "compatible", "device"), ("plain", "difference", "host")):
-        sim, x, nf, n = _source_box(mode, ppe_backend=backend)
+        sim, x, nf, n = _source_box(mode, device if label == "device" else "cpu", ppe_backend=backend)
         u = np.zeros((n, 2))
         u[:nf] = rng.normal(0.0, 1.0, (nf, 2)) if label == "host" else u_host
         if label == "host":
