@@ -30,6 +30,8 @@ def fmt(s: dict, e: dict, key: str, t_key: str | None = None) -> str:
 markdown = "--markdown" in sys.argv
 for arg in [a for a in sys.argv[1:] if a != "--markdown"]:
     run = Path(arg)
+    if not (run / "resolved.toml").is_file():
+        sys.exit(f"bubble_summary: {arg}: not a run folder (no resolved.toml)")
     res = tomllib.loads((run / "resolved.toml").read_text())
     m = read_metrics(run)
     case = hysing_case_of(res)
