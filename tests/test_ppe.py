@@ -419,15 +419,14 @@ def test_compatible_divergence_device_backend_matches_the_host(device):
     (pyamg, CPU) PPE source: both solve L psi = V G to a relative residual of 1e-6, and b depends on psi linearly through
     differences psi_a - psi_b, so the two b agree to a few 1e-6 of max |b| (float32 psi and assembly); the difference
     form's b differs from either by 1e-2 or more of it, so the comparison can fail."""
-    rng = np.random.default_rng(5)
+    u = None
     bs = {}
     for label, mode, backend in (("host", "compatible", "host"), ("device", "compatible", "device"), ("plain", "difference", "host")):
         sim, x, nf, n = _source_box(mode, device if label == "device" else "cpu", ppe_backend=backend)
-        u = np.zeros((n, 2))
-        u[:nf] = rng.normal(0.0, 1.0, (nf, 2)) if label == "host" else u_host
-        if label == "host":
-            u_host = u[:nf].copy()
-        sim.v_star.assign(u.astype(np.float32))
+        if u is None:  # one velocity field for all three, zero on the walls' ghosts
+            u = np.zeros((n, 2), np.float32)
+            u[:nf] = np.random.default_rng(5).normal(0.0, 1.0, (nf, 2))
+        sim.v_star.assign(u)
         _, bs[label] = assemble_ppe(sim, 0.0, 0.0)
         if backend == "device":
             assert sim.assembler.psi_residual < 1e-5

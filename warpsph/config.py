@@ -156,7 +156,7 @@ class Solver:
     # difference form, the seed) or "renormalised" (its kernel gradient multiplied by the particle's correction matrix
     # (sum_b V_b grad W_ab (x) r_ba)^-1 (Bonet & Lok 1999), exact for linear velocity fields on any arrangement) or
     # "compatible" (docs/method.md, "Compatible divergence": pair vectors corrected by a graph-Laplacian solve so that the
-    # divergence's volume sum is a wall term; slow, the solve runs on the host)
+    # divergence's volume sum is a wall term; one more solve per step, on solver.ppe_backend)
     divergence: str = "difference"
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE

@@ -216,8 +216,8 @@ def compatible_divergence_change(
 @wp.kernel
 def graph_laplacian_rows(indptr: wp.array(dtype=wp.int32), indices: wp.array(dtype=wp.int32), data: wp.array(dtype=wp.float64),
                          rho: wp.array(dtype=float), out: wp.array(dtype=wp.float64)):
-    """The density-free graph Laplacian of the PPE's pattern (solver.divergence = "compatible", device backend): the
-    PPE's off-diagonals times (rho_a + rho_b) / 2, each row's diagonal (its first entry, fill_ppe_rows) minus their sum."""
+    """The density-free graph Laplacian of the PPE's pattern (solver.divergence = "compatible"): the PPE's off-diagonals
+    -w^PPE_ab times (rho_a + rho_b) / 2 are -w_ab; each row's diagonal (its first entry, fill_ppe_rows) is sum_b w_ab."""
     i = wp.tid()
     first = indptr[i]
     diag = wp.float64(0.0)
@@ -279,6 +279,7 @@ class PPEAssembler:
         if compatible:
             self.vg = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
             self.psi = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
+            self.lap_data = wp.zeros(1, dtype=wp.float64, device=device)  # L's values on the PPE's pattern
             # psi only needs the sum of A~_ab to 1e-6 of |V G|
             if psi_backend == "device":
                 from .device_amg import DevicePressureSolver
@@ -286,14 +287,13 @@ class PPEAssembler:
                 self.psi_solvers = [DevicePressureSolver(fluid_count, device, 1e-6, 400, 1.5, 100, graph=graph) for _ in range(2)]
                 self.psi_rhs = [wp.zeros(fluid_count, dtype=wp.float64, device=device) for _ in range(2)]
                 self.psi_part = [wp.zeros(fluid_count, dtype=float, device=device) for _ in range(2)]
-                self.lap_data = wp.zeros(1, dtype=wp.float64, device=device)
             else:
                 from .solve import PressureSolver
 
                 self.psi_host = np.zeros((fluid_count, 2))
                 self.psi_solver = PressureSolver(1e-6, 400)
-            # the last step's check of the solve: on the host max |sum_b A~_ab - t_a| / max |V_a G_a|; on the device the
-            # larger of the two components' relative residuals ||L psi - V G|| / ||V G|| (what the solver measured)
+            # the last step's check of the solve: the larger of the two components' true relative residuals
+            # ||L psi - V G|| / ||V G|| (V G without its mean), as the solver measured them
             self.psi_residual = 0.0
 
     def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0) -> PPESystem:
@@ -332,10 +332,14 @@ class PPEAssembler:
         (almost) nothing uniformly; the divergence of a uniform velocity stays zero (difference form)."""
         n = self.n
         wp.launch(kernel_gradient_sum, dim=n, inputs=[s.x, theta, s.tag, nl.start, nl.nbr, prm], outputs=[self.vg], device=self.device)
+        if self.lap_data.shape[0] < self.data.shape[0]:
+            self.lap_data = wp.zeros(self.data.shape[0], dtype=wp.float64, device=self.device)
+        wp.launch(graph_laplacian_rows, dim=n, inputs=[self.indptr, self.indices, self.data, s.rho], outputs=[self.lap_data],
+                  device=self.device)
         if self.psi_backend == "device":
-            self._psi_on_device(s, theta, nnz, max_row)
+            self._psi_on_device(theta, nnz, max_row)
         else:
-            self._psi_on_host(s, theta, nnz)
+            self._psi_on_host(theta, nnz)
         wp.launch(compatible_divergence_change, dim=n,
                   inputs=[s.x, v_star, s.v, theta, s.tag, self.psi, nl.start, nl.nbr, prm, dt, float(keep)],
                   outputs=[self.b, self.div], device=self.device)
@@ -346,12 +350,8 @@ class PPEAssembler:
         raise PPEError(f"solver.divergence = \"compatible\": the correction's graph-Laplacian solve did not converge "
                        f"(relative residual {rep.residual:.1e} after {rep.iterations} iterations)")
 
-    def _psi_on_device(self, s, theta, nnz, max_row) -> None:
+    def _psi_on_device(self, theta, nnz, max_row) -> None:
         n = self.n
-        if self.lap_data.shape[0] < self.data.shape[0]:
-            self.lap_data = wp.zeros(self.data.shape[0], dtype=wp.float64, device=self.device)
-        wp.launch(graph_laplacian_rows, dim=n, inputs=[self.indptr, self.indices, self.data, s.rho], outputs=[self.lap_data],
-                  device=self.device)
         wp.launch(split_vec2, dim=n, inputs=[self.vg], outputs=self.psi_rhs, device=self.device)
         worst = 0.0
         for c in range(2):
@@ -363,29 +363,20 @@ class PPEAssembler:
         self.psi_residual = worst
         wp.launch(join_vec2, dim=n, inputs=self.psi_part, outputs=[self.psi], device=self.device)
 
-    def _psi_on_host(self, s, theta, nnz) -> None:
+    def _psi_on_host(self, theta, nnz) -> None:
         import scipy.sparse as sp
 
         n = self.n
-        indptr = self.indptr.numpy()[: n + 1]
-        indices = self.indices.numpy()[:nnz]
-        rho = s.rho.numpy()[:n].astype(np.float64)
-        rows = np.repeat(np.arange(n), np.diff(indptr))
-        # the PPE's off-diagonals -w^PPE_ab times (rho_a + rho_b) / 2 are -w_ab; each row's diagonal (its first entry,
-        # fill_ppe_rows) is then sum_b w_ab
-        data = self.data.numpy()[:nnz] * (0.5 * (rho[rows] + rho[indices]))
-        first = indptr[:-1]
-        data[first] = 0.0
-        data[first] = -np.add.reduceat(data, first)
-        L = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+        L = sp.csr_matrix((self.lap_data.numpy()[:nnz].copy(), self.indices.numpy()[:nnz], self.indptr.numpy()[: n + 1]), shape=(n, n))
         rhs = self.vg.numpy()[:n].astype(np.float64)
         vol = 1.0 / theta.numpy()[:n].astype(np.float64)
         psi = np.empty((n, 2))
+        worst = 0.0
         for c in range(2):
             psi[:, c], rep = self.psi_solver.solve(L, rhs[:, c].copy(), self.psi_host[:, c], vol)
             if not rep.converged:
                 self._psi_failed(rep)
+            worst = max(worst, rep.residual)
         self.psi_host = psi
-        res = (L @ psi) - (rhs - rhs.mean(axis=0))
-        self.psi_residual = float(np.abs(res).max() / max(np.abs(rhs).max(), 1e-300))
+        self.psi_residual = worst
         self.psi.assign(psi.astype(np.float32))
