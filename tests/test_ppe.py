@@ -230,8 +230,8 @@ def test_density_relaxation_term_of_the_right_hand_side():
     """With u* = 0, no gravity and fixed walls the only right-hand side is the density-invariance term:
     b_a = -V_a alpha_dt (1 - Theta_a cell) / dt^2 (Asai et al. 2012), so a compressed particle (Theta cell > 1) gets a
     positive b, i.e. a pressure above its neighbours' (A is positive semi-definite). alpha = 0 gives b = 0.
-    alpha_dt = alpha min(1, dt / dt_ref): a step shorter than the default coefficients' step dt_ref removes
-    proportionally less, so the rate alpha_dt / dt is the same for every shorter step."""
+    alpha_dt = alpha gamma^2, gamma = min(1, dt / dt_ref), with the projection at a rate (the default; alpha gamma with
+    "step"): a step shorter than the default coefficients' step dt_ref removes proportionally less (Simulation.ppe_shares)."""
     rng = np.random.default_rng(3)
     for alpha in (0.0, 0.1):
         sim = Simulation(box_case(solver={"density_relaxation": alpha}), "cpu")
@@ -240,7 +240,7 @@ def test_density_relaxation_term_of_the_right_hand_side():
         sim.v_star.zero_()
         dt_ref = sim.stepper.reference_dt(0.0)
         assert dt_ref == pytest.approx(0.125 * 0.05**2 / 0.01)  # the viscous bound with the default solver.visc
-        for dt, share in ((2 * dt_ref, 1.0), (dt_ref, 1.0), (dt_ref / 4, 0.25)):
+        for dt, share in ((2 * dt_ref, 1.0), (dt_ref, 1.0), (dt_ref / 4, 0.25**2)):
             sim.dt_array.fill_(dt)
             assert sim.ppe_shares(sim.step_fraction(dt))[0] == pytest.approx(alpha * share)
             _, b = assemble_ppe(sim)
@@ -253,19 +253,52 @@ def test_density_relaxation_term_of_the_right_hand_side():
 
 def test_density_relaxation_rate_does_not_follow_the_step_coefficients():
     """Halving solver.visc (the limit that rules this box) halves the steps but not the reference step, so the
-    density-invariance coefficient per step halves and its rate alpha_dt / dt stays the same. At the default
-    coefficients the step is the reference step, landed on the output time the same way: gamma is exactly 1."""
-    rates = []
-    for visc in (0.125, 0.0625):
-        sim = Simulation(box_case(t_end=1.0, solver={"density_relaxation": 0.02, "visc": visc}), "cpu")
-        dt, limit = sim.choose_dt(sim.case.t_end)
-        assert limit == "viscous" and dt < 0.13 * 0.05**2 / 0.01
-        gamma = sim.step_fraction(dt, sim.case.t_end - sim.t)
-        assert gamma == (1.0 if visc == 0.125 else pytest.approx(0.5, rel=0.01))
-        rates.append(sim.ppe_shares(gamma)[0] / dt)
-        assert sim.ppe_shares(sim.step_fraction(dt))[0] <= 0.02
-        assert sim.stepper.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
-    assert rates[1] == pytest.approx(rates[0], rel=1e-12)
+    density-invariance coefficient per step falls with gamma = 1/2: to alpha gamma with "step" (its rate alpha_dt / dt
+    stays the same) and to alpha gamma^2 with "rate", where the term's velocity builds up over 1 / gamma steps (so
+    alpha_dt / (gamma dt) stays the same). At the default coefficients the step is the reference step, landed on the
+    output time the same way: gamma is exactly 1."""
+    for mode, per in (("step", lambda g, dt: dt), ("rate", lambda g, dt: g * dt)):
+        rates = []
+        for visc in (0.125, 0.0625):
+            sim = Simulation(box_case(t_end=1.0, solver={"density_relaxation": 0.02, "visc": visc, "reprojection": mode}), "cpu")
+            dt, limit = sim.choose_dt(sim.case.t_end)
+            assert limit == "viscous" and dt < 0.13 * 0.05**2 / 0.01
+            gamma = sim.step_fraction(dt, sim.case.t_end - sim.t)
+            assert gamma == (1.0 if visc == 0.125 else pytest.approx(0.5, rel=0.01))
+            rates.append(sim.ppe_shares(gamma)[0] / per(gamma, dt))
+            assert sim.ppe_shares(sim.step_fraction(dt))[0] <= 0.02
+            assert sim.stepper.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
+        assert rates[1] == pytest.approx(rates[0], rel=1e-12)
+
+
+def test_density_relaxation_converges_in_the_step_with_the_projection_at_a_rate():
+    """A disordered periodic box at rest, alpha = 0.1, no shifting: only the density-invariance term moves the particles.
+    The rms number-density error after 0.5 s in steps of gamma = 1, 1/2, 1/4 of the reference step (integrator.step with
+    that gamma). With alpha_dt = alpha gamma^2 under "rate" (the default) it converges as the step shrinks (measured
+    2026-12-17: 0.03243, 0.03229, 0.03223, changes of 0.4 % and 0.2 %); with alpha gamma the term's velocity, of which each
+    step keeps 1 - gamma, built up and relaxed the box 2.4x further at gamma = 1/4 (0.03243, 0.02105, 0.01362). (The seed's
+    "step", which projects all of u^n every step, has a step dependence of its own, docs/validation.md section 2.6: 0.03243,
+    0.02680, 0.02215 with alpha gamma.) Bound: 2 % between gamma = 1 and 1/4, and changes that shrink."""
+    from warpsph.integrator import step
+
+    def error_after(mode, gamma):
+        case = box_case(t_end=0.5, shifting={"enabled": False}, domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]},
+                        solver={"density_relaxation": 0.1, "reprojection": mode})
+        sim = Simulation(case, "cpu")
+        nf = sim.state.fluid_count
+        x = sim.state.x.numpy().copy()
+        x[:nf] += np.random.default_rng(11).uniform(-0.2, 0.2, (nf, 2)) * case.dx
+        sim.state.x.assign(x)
+        dt = gamma * sim.stepper.reference_dt(0.0)
+        for _ in range(round(0.5 / dt)):
+            step(sim, dt, "", gamma)
+        sim.refresh_diagnostics()
+        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
+        return float(np.sqrt(np.mean((th - th.mean()) ** 2)))
+
+    e = [error_after("rate", g) for g in (1.0, 0.5, 0.25)]
+    assert e[0] > 0.02  # an error left to compare (0.067 at the start)
+    assert abs(e[2] / e[0] - 1) < 0.02 and abs(e[2] - e[1]) <= abs(e[1] - e[0]), e
 
 
 def test_reprojection_takes_gamma_of_the_old_velocity():

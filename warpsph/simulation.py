@@ -223,13 +223,20 @@ class Simulation:
     def ppe_shares(self, gamma: float) -> tuple[float, float]:
         """(alpha_dt, keep) of a step of share gamma (step_fraction) of the default coefficients' step.
 
-        alpha_dt = alpha gamma: solver.density_relaxation = alpha is the fraction of the number-density error removed in
-        a step of the reference size, and a shorter step removes proportionally less, so the relaxation rate does not
-        change when solver.cfl, visc, capillary or dt_max shorten the steps (with alpha per step, as Asai et al. 2012
-        write it, halving the steps moved Hysing TC1's y_c(3) at dx = 1/80 by +0.34 %, docs/validation.md section 2.5).
         keep = 1 - gamma with solver.reprojection = "rate" (else 0): the share of u^n the PPE's source leaves out.
+        alpha_dt: solver.density_relaxation = alpha is the fraction of the number-density error removed in a step of the
+        reference size, and a shorter step removes proportionally less, so the relaxation per second does not change when
+        solver.cfl, visc, capillary or dt_max shorten the steps (with alpha per step, as Asai et al. 2012 write it, halving
+        the steps moved Hysing TC1's y_c(3) at dx = 1/80 by +0.34 %, docs/validation.md section 2.5). With "step" that is
+        alpha_dt = alpha gamma. With "rate" it is alpha gamma^2 (changed 2026-12-17): the velocity the term sets off stays
+        in u^n, whose divergence a step then removes only a share gamma of, so it builds up over about 1 / gamma steps
+        (u = keep u + alpha_dt e / dt settles at alpha_dt e / (gamma dt)); with alpha gamma the term removed alpha per step
+        again at any gamma < 1 (a disordered periodic box relaxed 2.4x further in 0.5 s at gamma = 1/4, and TC1 at
+        1/40 moved with the step as it did not with alpha = 0: docs/validation.md section 2.11; tests/test_ppe.py).
         """
-        return self.density_relax * gamma, (1.0 - gamma if self.case.solver.reprojection == "rate" else 0.0)
+        if self.case.solver.reprojection == "rate":
+            return self.density_relax * gamma * gamma, 1.0 - gamma
+        return self.density_relax * gamma, 0.0
 
     def advance_to(self, t_target: float, on_step=None) -> None:
         """Step until t_target (landing on it exactly)."""

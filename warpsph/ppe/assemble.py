@@ -13,10 +13,11 @@ ghost pressure is known (boundaries.py), so wall particles are not unknowns.
 
 Density invariance (``solver.density_relaxation`` = alpha, by default 0.01 with surface tension, else 0; Asai et al. 2012, J. Appl. Math.
 2012:139583, their stabilised PPE): the right-hand side gains alpha_dt (rho0 - rho*_a) / (rho0 Delta t^2), with
-rho*_a / rho0 = Theta_a * cell at the predicted positions and alpha_dt = alpha gamma, gamma = min(1, Delta t / Delta t_ref)
-(the ``alpha`` argument, from ``Simulation.ppe_shares``): a fraction alpha of the number-density error is removed per step
-of the size the default time-step coefficients give, and proportionally less per shorter step, so the rate does not
-depend on solver.cfl / visc / capillary / dt_max. Why it is needed in closed boxes: the difference-form divergence does not sum to a
+rho*_a / rho0 = Theta_a * cell at the predicted positions and alpha_dt = alpha gamma^2 (alpha gamma with solver.reprojection
+= "step"), gamma = min(1, Delta t / Delta t_ref) (the ``alpha`` argument, from ``Simulation.ppe_shares``): a fraction alpha
+of the number-density error is removed per step of the size the default time-step coefficients give, and proportionally
+less per shorter step, so the rate does not depend on solver.cfl / visc / capillary / dt_max (the second gamma: the
+velocity the term sets off stays in u^n, of which a step under "rate" removes only the share gamma). Why it is needed in closed boxes: the difference-form divergence does not sum to a
 boundary flux (sum_a V_a div_a u = -2 sum_a V_a u_a . G_a, G_a = sum_b V_b grad_a W_ab over the fluid
 neighbours, the kernel-sum gradient of the particle arrangement), so b has a non-zero sum, and removing it uniformly (below) makes a uniform
 volume sink that drives a large-scale flow; through the arrangement's G it feeds itself (docs/stability.md
