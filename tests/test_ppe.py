@@ -301,6 +301,43 @@ def test_density_relaxation_converges_in_the_step_with_the_projection_at_a_rate(
     assert abs(e[2] / e[0] - 1) < 0.02 and abs(e[2] - e[1]) <= abs(e[1] - e[0]), e
 
 
+def test_density_relaxation_as_a_position_correction(device):
+    """solver.density_relaxation_form = "position": the term gets its own solve on the PPE's matrix and moves the particles
+    by -dt^2 grad p_alpha / rho, leaving the velocity alone. A disordered periodic box at rest (alpha = 0.1, no shifting): the
+    velocity stays zero (nothing else drives it) while the number-density error falls, the same after 0.5 s in steps of
+    gamma = 1 and 1/4 (alpha gamma: no velocity builds up). Measured 2026-12-17 (CPU): 0.0423 / 0.0425 (gamma = 1, 1/4) from
+    0.0668; the velocity form relaxes further at the same alpha (0.0324), its term's velocity also moving the particles in the
+    next step's prediction and position update. Bounds: 2 % between the steps, a fall below 75 % of the start."""
+    from warpsph.integrator import step
+
+    def run(form, gamma, backend="auto"):
+        case = box_case(t_end=0.5, shifting={"enabled": False}, domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]},
+                        solver={"density_relaxation": 0.1, "density_relaxation_form": form, "ppe_backend": backend})
+        sim = Simulation(case, device)
+        nf = sim.state.fluid_count
+        x = sim.state.x.numpy().copy()
+        x[:nf] += np.random.default_rng(11).uniform(-0.2, 0.2, (nf, 2)) * case.dx
+        sim.state.x.assign(x)
+        sim.refresh_diagnostics()
+        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
+        e0 = float(np.sqrt(np.mean((th - th.mean()) ** 2)))
+        dt = gamma * sim.stepper.reference_dt(0.0)
+        for _ in range(round(0.5 / dt)):
+            step(sim, dt, "", gamma)
+        sim.refresh_diagnostics()
+        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
+        return e0, float(np.sqrt(np.mean((th - th.mean()) ** 2))), float(np.abs(sim.state.v.numpy()[:nf]).max())
+
+    e0, e_pos, v_pos = run("position", 1.0)
+    _, e_pos4, v_pos4 = run("position", 0.25)
+    _, e_vel, v_vel = run("velocity", 1.0)
+    assert v_vel > 1e-3 and v_pos < 1e-6 and v_pos4 < 1e-6  # the velocity form moves the fluid; the position form does not
+    assert e_pos < 0.75 * e0 and abs(e_pos4 / e_pos - 1) < 0.02 and e_vel < e_pos, (e0, e_pos, e_pos4, e_vel)
+    other = "host" if device.startswith("cuda") else "device"  # the term's own solve on the other PPE backend
+    _, e_other, v_other = run("position", 1.0, other)
+    assert v_other < 1e-6 and abs(e_other / e_pos - 1) < 1e-3, (e_other, e_pos)
+
+
 def test_reprojection_takes_gamma_of_the_old_velocity():
     """solver.reprojection = "rate": the source is that of u* - (1 - gamma) u^n, in the divergence and in the walls'
     Neumann jump, so with no gravity and fixed walls b is linear: b(u^n, u*) = b_step(u* - u^n) + gamma b_step(u^n).

@@ -148,6 +148,10 @@ class Solver:
     # alpha of the PPE's density-invariance term (Asai et al. 2012; docs/method.md), 0: off; None (the default): DENSITY_RELAX_CSF
     # when the scene has a surface tension, else 0 (resolved when the case loads)
     density_relaxation: float | None = None
+    # how that term acts (docs/method.md, "Density invariance"): "velocity" (in the PPE's source, so its correction stays in
+    # u^{n+1}, Asai et al. 2012) or "position" (its own solve on the PPE's matrix; the particles are moved by
+    # -dt^2 grad p_alpha / rho and the velocity is left alone; one more solve per step)
+    density_relaxation_form: str = "velocity"
     # how the PPE treats u^n's divergence and its normal velocity at walls (docs/method.md, "Projection at a rate"):
     # "rate": the fraction dt / dt_ref of a step of the default coefficients' size dt_ref (all of it at the default
     # steps), so shorter steps do not re-project u^n more often per second; "step": all of it every step (the seed)
@@ -357,6 +361,8 @@ def validate(case: Case) -> Case:
         _fail("solver.ppe_maxiter", f"must be >= 1, got {s.ppe_maxiter}")
     if s.viscous_transpose_density not in ("particle", "pair"):
         _fail("solver.viscous_transpose_density", f'must be "particle" or "pair", got {s.viscous_transpose_density!r}')
+    if s.density_relaxation_form not in ("velocity", "position"):
+        _fail("solver.density_relaxation_form", f'must be "velocity" or "position", got {s.density_relaxation_form!r}')
     if s.reprojection not in ("rate", "step"):
         _fail("solver.reprojection", f'must be "rate" or "step", got {s.reprojection!r}')
     if s.divergence not in ("difference", "renormalised", "compatible"):

@@ -9,6 +9,7 @@
     7  p    = AMG-CG solve on the host
     8  u^{n+1} = u* - dt grad p / rho                     (Eq. 16)
     9  r^{n+1} = r^n + dt (u^{n+1} + u^n) / 2             (Eq. 17)
+    9b r^{n+1} += -dt^2 grad p_alpha / rho              (solver.density_relaxation_form = "position" only)
     10 particle shifting (Xu et al. 2009), when enabled
 
 This is the only place that sets the order of the algorithm; the kernels hold the physics.
@@ -57,20 +58,28 @@ def step(sim, dt: float, dt_limit: str = "", gamma: float | None = None) -> Step
     if gamma is None:
         gamma = sim.step_fraction(dt)
     alpha, keep = sim.ppe_shares(gamma)  # the density-invariance term's share (0: off), the share of u^n left out (0: the seed)
+    alpha_pos = alpha if sim.relax_positions else 0.0  # "position": the term gets its own solve (9b), not a place in b
+    alpha_b = alpha - alpha_pos
     if sim.device_ppe is not None:  # CUDA: assemble and solve where the particles are
         with tm("ppe_assemble"):
-            system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep)  # 6
+            system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha_b, keep,
+                                            alpha_pos)  # 6
         with tm("ppe_solve"):
             rep = sim.device_ppe.solve(system, sim.theta, sim.state.p)  # 7
     else:
         with tm("ppe_assemble"):
-            A, b = assemble_ppe(sim, alpha, keep)  # 6
+            A, b = assemble_ppe(sim, alpha_b, keep, alpha_pos)  # 6
         with tm("ppe_solve"):
             rep = solve_ppe(sim, A, b)  # 7
+    if alpha_pos > 0.0:
+        with tm("ppe_solve"):
+            sim.relax_displacement()  # 9b's displacement, at r* with this step's matrix
     with tm("correct"):
         correct_velocities(sim, keep)  # 8
     with tm("advance"):
         advance_positions(sim)  # 9
+        if alpha_pos > 0.0:
+            sim.apply_relax_displacement()  # 9b
     if sim.shifting is not None:
         with tm("shift"):
             sim.shifting.apply(sim, dt)  # 10
@@ -106,7 +115,7 @@ def predict_velocities(sim) -> None:
     )
 
 
-def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None):
+def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None, alpha_pos: float = 0.0):
     """A (scipy CSR, a view of the device arrays on the CPU) and b of the PPE at the current state.
 
     alpha, keep: the density-invariance coefficient and the share of u^n left out of this step's source; None: the ones
@@ -115,7 +124,7 @@ def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None):
         shares = sim.ppe_shares(sim.step_fraction(float(sim.dt_array.numpy()[0])))
         alpha = shares[0] if alpha is None else alpha
         keep = shares[1] if keep is None else keep
-    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep)
+    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep, alpha_pos)
     return csr_from_system(system)
 
 

@@ -59,6 +59,41 @@ def correct_velocity(
 
 
 @wp.kernel
+def relax_displacement(
+    x: wp.array(dtype=wp.vec2),
+    p_relax: wp.array(dtype=float),
+    theta: wp.array(dtype=float),
+    rho: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    dt: wp.array(dtype=float),
+    dr: wp.array(dtype=wp.vec2),
+):
+    """solver.density_relaxation_form = "position": the density term's displacement -dt^2 grad p_alpha / rho, with
+    correct_velocity's gradient over fluid pairs (the walls mirror p_alpha: the term has no Neumann jump) [m]."""
+    i = wp.tid()
+    xi = x[i]
+    rho_i = rho[i]
+    g = wp.vec2(0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            r = pair_vector(xi, x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0:
+                g += (1.0 / theta[j] * 2.0 / (rho_i + rho[j]) * (p_relax[j] - p_relax[i])) * grad_w_quintic(r, rr, prm.h)
+    dr[i] = -(dt[0] * dt[0]) * g
+
+
+@wp.kernel
+def displace(dr: wp.array(dtype=wp.vec2), prm: SphParams, x: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    x[i] = wrap_periodic(x[i] + dr[i], prm)
+
+
+@wp.kernel
 def compute_divergence(
     x: wp.array(dtype=wp.vec2),
     v: wp.array(dtype=wp.vec2),

@@ -19,8 +19,9 @@ from .cases import build_particles
 from .config import Case, density_relaxation
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
-from .ppe.assemble import PPEAssembler
-from .ppe.solve import PPEError, PressureSolver
+from .ppe.assemble import PPEAssembler, PPESystem
+from .ppe.solve import PPEError, PressureSolver, csr_from_system
+from .projection import displace, relax_displacement
 from .state import ParticleState, SphParams, make_state
 from .shifting import Shifting
 from .surface_tension import Interface
@@ -109,6 +110,12 @@ class Simulation:
             self.device_ppe = DevicePressureSolver(nf, dev, s.ppe_tol, s.ppe_maxiter, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                                   graph=graph)
             self.pressure_solver = self.device_ppe
+        # solver.density_relaxation_form = "position": the term's own solve (on the PPE's backend, created at the first
+        # step that needs it) and the displacement it gives (integrator.step, 9b)
+        self.relax_positions = s.density_relaxation_form == "position"
+        self.relax_solver = None
+        self.p_relax = wp.zeros(nf if self.relax_positions else 1, dtype=float, device=dev)
+        self.dr_relax = wp.zeros(nf if self.relax_positions else 1, dtype=wp.vec2, device=dev)
         self.stepper = TimeStepper(case, nf, dev)
         # alpha of the PPE's density-invariance term (Asai et al. 2012), 0: off; resolved by config.validate, and a
         # Case built around it gets the same default
@@ -170,6 +177,38 @@ class Simulation:
         if self.interface is not None:
             self.interface.compute_color_only(self)
 
+    def relax_displacement(self) -> None:
+        """solver.density_relaxation_form = "position": solve A p_alpha = b_relax (the term's right-hand side, on the matrix
+        just assembled at r*) and store the displacement -dt^2 grad p_alpha / rho in dr_relax (integrator.step, 9b)."""
+        asm, s, nf, sv = self.assembler, self.state, self.state.fluid_count, self.case.solver
+        m = asm.last_system
+        system = PPESystem(m.indptr, m.indices, m.data, asm.b_relax, m.n, m.nnz, m.max_row)
+        if self.device_ppe is not None:
+            if self.relax_solver is None:
+                from .ppe.device_amg import DevicePressureSolver
+
+                self.relax_solver = DevicePressureSolver(nf, self.device, sv.ppe_tol, sv.ppe_maxiter, sv.ppe_rebuild_factor,
+                                                         sv.ppe_rebuild_every, graph=sv.ppe_graph and self.device.startswith("cuda"))
+            rep = self.relax_solver.solve(system, self.theta, self.p_relax)
+        else:
+            if self.relax_solver is None:
+                self.relax_solver = PressureSolver(sv.ppe_tol, sv.ppe_maxiter, sv.ppe_amg, sv.ppe_rebuild_factor,
+                                                   sv.ppe_rebuild_every, sv.ppe_precond, sv.ppe_auto_threshold)
+                self.p_relax_host = np.zeros(nf)
+            A, b = csr_from_system(system)
+            vol = 1.0 / self.theta.numpy()[:nf].astype(np.float64)
+            self.p_relax_host, rep = self.relax_solver.solve(A, b, self.p_relax_host, vol)
+            self.p_relax.assign(self.p_relax_host.astype(np.float32))
+        if not rep.converged:
+            raise PPEError(f"the density-invariance term's own solve (solver.density_relaxation_form = \"position\") did not "
+                           f"converge (relative residual {rep.residual:.1e} after {rep.iterations} iterations)")
+        nl = self.neighbors
+        wp.launch(relax_displacement, dim=nf, inputs=[s.x, self.p_relax, self.theta, s.rho, s.tag, nl.start, nl.nbr, self.params,
+                                                      self.dt_array], outputs=[self.dr_relax], device=self.device)
+
+    def apply_relax_displacement(self) -> None:
+        wp.launch(displace, dim=self.state.fluid_count, inputs=[self.dr_relax, self.params], outputs=[self.state.x], device=self.device)
+
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         s = self.state
         return {
@@ -193,6 +232,8 @@ class Simulation:
         self.steps = int(data["steps"])
         self.u_max = float(data["u_max"])
         self.pressure_solver.reset()
+        if self.relax_solver is not None:
+            self.relax_solver.reset()
 
     def choose_dt(self, t_target: float) -> tuple[float, str]:
         limits = self.stepper.limits(self.u_max)
@@ -232,11 +273,13 @@ class Simulation:
         in u^n, whose divergence a step then removes only a share gamma of, so it builds up over about 1 / gamma steps
         (u = keep u + alpha_dt e / dt settles at alpha_dt e / (gamma dt)); with alpha gamma the term removed alpha per step
         again at any gamma < 1 (a disordered periodic box relaxed 2.4x further in 0.5 s at gamma = 1/4, and TC1 at
-        1/40 moved with the step as it did not with alpha = 0: docs/validation.md section 2.11; tests/test_ppe.py).
+        1/40 moved with the step as it did not with alpha = 0: docs/validation.md section 2.11; tests/test_ppe.py). With
+        solver.density_relaxation_form = "position" the term moves the particles and sets off no velocity: alpha gamma.
         """
-        if self.case.solver.reprojection == "rate":
-            return self.density_relax * gamma * gamma, 1.0 - gamma
-        return self.density_relax * gamma, 0.0
+        keep = 1.0 - gamma if self.case.solver.reprojection == "rate" else 0.0
+        if keep > 0.0 and not self.relax_positions:  # the "position" form sets off no velocity: alpha gamma
+            return self.density_relax * gamma * gamma, keep
+        return self.density_relax * gamma, keep
 
     def advance_to(self, t_target: float, on_step=None) -> None:
         """Step until t_target (landing on it exactly)."""

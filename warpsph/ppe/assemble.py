@@ -98,12 +98,14 @@ def fill_ppe_rows(
     prm: SphParams,
     dt: wp.array(dtype=float),
     alpha: float,
+    alpha_pos: float,
     keep: float,
     corr: wp.array(dtype=wp.mat22),
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
     div: wp.array(dtype=float),
+    b_relax: wp.array(dtype=wp.float64),
 ):
     i = wp.tid()
     xi = x[i]
@@ -141,8 +143,10 @@ def fill_ppe_rows(
     data[row] = diag
     div[i] = div_i
     # the density-invariance term (Asai et al. 2012), alpha = this step's alpha_dt: rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
-    relax = alpha * (1.0 - theta[i] * prm.wall_volume) / (h * h)
-    b[i] = -vol_i * wp.float64(div_i / h - lap_wall + relax)
+    error = (1.0 - theta[i] * prm.wall_volume) / (h * h)
+    b[i] = -vol_i * wp.float64(div_i / h - lap_wall + alpha * error)
+    # solver.density_relaxation_form = "position": the term's right-hand side of its own solve (zero otherwise)
+    b_relax[i] = -vol_i * wp.float64(alpha_pos * error)
 
 
 @wp.kernel
@@ -269,6 +273,7 @@ class PPEAssembler:
         self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
         self.div = wp.zeros(fluid_count, dtype=float, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
+        self.b_relax = wp.zeros(fluid_count, dtype=wp.float64, device=device)  # the density term's own solve ("position")
         # the divergence's kernel-gradient correction (solver.divergence): one matrix per particle, or one identity for all
         self.renormalised = renormalised
         self.corr = wp.array(np.tile(np.eye(2, dtype=np.float32), (fluid_count if renormalised else 1, 1, 1)), dtype=wp.mat22,
@@ -297,9 +302,10 @@ class PPEAssembler:
             # ||L psi - V G|| / ||V G|| (V G without its mean), as the solver measured them
             self.psi_residual = 0.0
 
-    def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0) -> PPESystem:
-        """alpha: this step's density-invariance coefficient (Simulation.ppe_shares); keep: the share of
-        u^n (sim_state.v) taken out of the source, 1 - gamma with solver.reprojection = "rate" (module docstring)."""
+    def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0, alpha_pos: float = 0.0) -> PPESystem:
+        """alpha: this step's density-invariance coefficient in b (Simulation.ppe_shares); keep: the share of
+        u^n (sim_state.v) taken out of the source, 1 - gamma with solver.reprojection = "rate" (module docstring);
+        alpha_pos: the coefficient of the term's own right-hand side b_relax (solver.density_relaxation_form = "position")."""
         s = sim_state
         n = self.n
         self.meta.zero_()
@@ -317,13 +323,14 @@ class PPEAssembler:
             fill_ppe_rows,
             dim=n,
             inputs=[s.x, v_star, s.v, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt,
-                    float(alpha), float(keep), self.corr],
-            outputs=[self.indices, self.data, self.b, self.div],
+                    float(alpha), float(alpha_pos), float(keep), self.corr],
+            outputs=[self.indices, self.data, self.b, self.div, self.b_relax],
             device=self.device,
         )
         if self.compatible:
             self._compatible_divergence(s, theta, v_star, nl, prm, dt, keep, nnz, max_row)
-        return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)
+        self.last_system = PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)
+        return self.last_system
 
     def _compatible_divergence(self, s, theta, v_star, nl, prm, dt, keep, nnz, max_row) -> None:
         """Correct the fluid pair vectors so that their sum at each particle is the walls' share only (docs/method.md,
