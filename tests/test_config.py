@@ -64,6 +64,7 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"ppe_amg": "gmres"}}, "solver.ppe_amg"),
     ({"solver": {"reprojection": "always"}}, "solver.reprojection"),
     ({"solver": {"divergence": "sum"}}, "solver.divergence"),
+    ({"solver": {"density_relaxation_form": "pressure"}}, "solver.density_relaxation_form"),
     ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
     ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517
     ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),

@@ -73,7 +73,7 @@ def step(sim, dt: float, dt_limit: str = "", gamma: float | None = None) -> Step
             rep = solve_ppe(sim, A, b)  # 7
     if alpha_pos > 0.0:
         with tm("ppe_solve"):
-            sim.relax_displacement()  # 9b's displacement, at r* with this step's matrix
+            sim.relax_displacement(system if sim.device_ppe is not None else A)  # 9b's displacement, at r* on this step's matrix
     with tm("correct"):
         correct_velocities(sim, keep)  # 8
     with tm("advance"):

@@ -20,6 +20,12 @@ from .neighbors import pair_vector
 from .state import TAG_FLUID, SphParams
 
 
+@wp.func
+def pressure_gradient_pair(vol_j: float, rho_i: float, rho_j: float, dp: float, gw: wp.vec2) -> wp.vec2:
+    """Fluid pair b's share of grad p / rho at a (Eq. 16): V_b 2 / (rho_a + rho_b) (p_b - p_a) grad_a W_ab."""
+    return (vol_j * 2.0 / (rho_i + rho_j) * dp) * gw
+
+
 @wp.kernel
 def correct_velocity(
     x: wp.array(dtype=wp.vec2),
@@ -51,7 +57,7 @@ def correct_velocity(
         if rr > 0.0:
             gw = grad_w_quintic(r, rr, prm.h)
             if tag[j] == TAG_FLUID:
-                g += (1.0 / theta[j] * 2.0 / (rho_i + rho[j]) * (p[j] - p[i])) * gw
+                g += pressure_gradient_pair(1.0 / theta[j], rho_i, rho[j], p[j] - p[i], gw)
             else:
                 jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_old[i], keep, v_wall[j], prm.gravity, dt[0])
                 g += (prm.wall_volume / rho_i * jump) * gw
@@ -83,7 +89,7 @@ def relax_displacement(
             r = pair_vector(xi, x[j], prm)
             rr = wp.length(r)
             if rr > 0.0:
-                g += (1.0 / theta[j] * 2.0 / (rho_i + rho[j]) * (p_relax[j] - p_relax[i])) * grad_w_quintic(r, rr, prm.h)
+                g += pressure_gradient_pair(1.0 / theta[j], rho_i, rho[j], p_relax[j] - p_relax[i], grad_w_quintic(r, rr, prm.h))
     dr[i] = -(dt[0] * dt[0]) * g
 
 

@@ -20,7 +20,7 @@ from .config import Case, density_relaxation
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler, PPESystem
-from .ppe.solve import PPEError, PressureSolver, csr_from_system
+from .ppe.solve import PPEError, PressureSolver
 from .projection import displace, relax_displacement
 from .state import ParticleState, SphParams, make_state
 from .shifting import Shifting
@@ -177,27 +177,27 @@ class Simulation:
         if self.interface is not None:
             self.interface.compute_color_only(self)
 
-    def relax_displacement(self) -> None:
-        """solver.density_relaxation_form = "position": solve A p_alpha = b_relax (the term's right-hand side, on the matrix
-        just assembled at r*) and store the displacement -dt^2 grad p_alpha / rho in dr_relax (integrator.step, 9b)."""
+    def relax_displacement(self, matrix) -> None:
+        """solver.density_relaxation_form = "position": solve A p_alpha = b_relax (the term's right-hand side) on the matrix
+        this step assembled at r* (its PPESystem on the device backend, its scipy CSR on the host) and store the
+        displacement -dt^2 grad p_alpha / rho in dr_relax (integrator.step, 9b)."""
         asm, s, nf, sv = self.assembler, self.state, self.state.fluid_count, self.case.solver
-        m = asm.last_system
-        system = PPESystem(m.indptr, m.indices, m.data, asm.b_relax, m.n, m.nnz, m.max_row)
         if self.device_ppe is not None:
             if self.relax_solver is None:
                 from .ppe.device_amg import DevicePressureSolver
 
                 self.relax_solver = DevicePressureSolver(nf, self.device, sv.ppe_tol, sv.ppe_maxiter, sv.ppe_rebuild_factor,
                                                          sv.ppe_rebuild_every, graph=sv.ppe_graph and self.device.startswith("cuda"))
-            rep = self.relax_solver.solve(system, self.theta, self.p_relax)
+            m = matrix
+            rep = self.relax_solver.solve(PPESystem(m.indptr, m.indices, m.data, asm.b_relax, m.n, m.nnz, m.max_row), self.theta,
+                                          self.p_relax)
         else:
             if self.relax_solver is None:
                 self.relax_solver = PressureSolver(sv.ppe_tol, sv.ppe_maxiter, sv.ppe_amg, sv.ppe_rebuild_factor,
                                                    sv.ppe_rebuild_every, sv.ppe_precond, sv.ppe_auto_threshold)
                 self.p_relax_host = np.zeros(nf)
-            A, b = csr_from_system(system)
             vol = 1.0 / self.theta.numpy()[:nf].astype(np.float64)
-            self.p_relax_host, rep = self.relax_solver.solve(A, b, self.p_relax_host, vol)
+            self.p_relax_host, rep = self.relax_solver.solve(matrix, asm.b_relax.numpy()[:nf], self.p_relax_host, vol)
             self.p_relax.assign(self.p_relax_host.astype(np.float32))
         if not rep.converged:
             raise PPEError(f"the density-invariance term's own solve (solver.density_relaxation_form = \"position\") did not "

@@ -329,8 +329,7 @@ class PPEAssembler:
         )
         if self.compatible:
             self._compatible_divergence(s, theta, v_star, nl, prm, dt, keep, nnz, max_row)
-        self.last_system = PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)
-        return self.last_system
+        return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)
 
     def _compatible_divergence(self, s, theta, v_star, nl, prm, dt, keep, nnz, max_row) -> None:
         """Correct the fluid pair vectors so that their sum at each particle is the walls' share only (docs/method.md,
