@@ -2,7 +2,8 @@
 # GPU session 14 (2026-12-17): Hysing TC1 at dx = 1/160 for the two settings whose errors fell from 1/40 to 1/80 in all
 # three metrics (docs/validation.md section 2.11): "compatible" divergence with alpha = 0, and the position form of the
 # density-invariance term. Each is member 0 of benchmarks/tc1_ensemble.py (the plain case, with the net flux recorded);
-# MEMBERS="0" by default, "0 1" adds the jittered member 1 (the round-off spread). Resumes from checkpoints while warm.
+# MEMBERS="0" by default, "0 1" adds the jittered member 1 (the round-off spread); a setting "tag:-" is the default case.
+# Resumes from checkpoints while warm.
 # Then, if time is left, the CUDA variants of the PPE tests of those two options.
 # Usage (after the two set-up calls of ../shared/device/README.md): DEADLINE=520 bash benchmarks/gpu_session14.sh
 . "$(dirname "$0")/gpu_stage.sh"
@@ -10,7 +11,7 @@ SETTINGS=${SETTINGS:-"ca0:solver.divergence=compatible,solver.density_relaxation
 for k in ${MEMBERS:-0}; do
   for s in $SETTINGS; do
     IFS=: read -r tag sets <<< "$s"
-    set_args=""; for x in ${sets//,/ }; do set_args="$set_args --set $x"; done
+    set_args=""; [ "$sets" != "-" ] && for x in ${sets//,/ }; do set_args="$set_args --set $x"; done
     R="$W/ens160_$tag"
     [ -f "$R/m$k/done" ] && continue
     stage 60 python3 benchmarks/tc1_ensemble.py --dx 1/160 --first "$k" --members $((k + 1)) --device cuda --out "$R" $set_args
