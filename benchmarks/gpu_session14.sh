@@ -16,8 +16,7 @@ for k in ${MEMBERS:-0}; do
     [ -f "$R/m$k/done" ] && continue
     stage 60 python3 benchmarks/tc1_ensemble.py --dx 1/160 --first "$k" --members $((k + 1)) --device cuda --out "$R" $set_args
     mkdir -p "$OUT/ens160_$tag/m$k"
-    cp "$R/m$k"/metrics.csv "$R/m$k"/run.log "$R/m$k"/resolved.toml "$R/m$k"/done "$OUT/ens160_$tag/m$k/" 2>/dev/null
-    tail -n 1 "$R/m$k/run.log" | cut -c1-200
+    cp "$R/m$k"/metrics.csv "$R/m$k"/resolved.toml "$R/m$k"/done "$OUT/ens160_$tag/m$k/" 2>/dev/null  # tc1_ensemble prints the member's errors
   done
 done
 if [ "${TESTS:-1}" = 1 ]; then
