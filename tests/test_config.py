@@ -68,6 +68,7 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
     ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517
     ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),
+    ({"solver": {"viscosity_mean": "geometric"}}, "solver.viscosity_mean"),
     ({"solver": {"void_stop": 1.0}}, "solver.void_stop"),
     ({"solver": {"void_stop": -0.1}}, "solver.void_stop"),
     ({"solver": {"ppe_graph": "yes"}}, "solver.ppe_graph"),

@@ -39,6 +39,10 @@ def test_viscous_limit_counts_interface_pairs():
     assert effective_nu_max(tc2) == pytest.approx(2 * 10 * 0.1 / 10.1 / 1.0)  # 0.198 > max(mu/rho) = 0.1
     one = load_case(CASES / "couette.toml")
     assert effective_nu_max(one) == pytest.approx(0.0321)
+    # with the arithmetic mean the gas particle beside the liquid feels (mu_l + mu_g) / 2 / rho_g: 5.05 m^2/s in TC2
+    arith = load_case(CASES / "bubble_hysing_tc2.toml", ['solver.viscosity_mean="arithmetic"'])
+    assert effective_nu_max(arith) == pytest.approx(0.5 * (10 + 0.1) / 1.0)
+    assert effective_nu_max(load_case(CASES / "couette.toml", ['solver.viscosity_mean="arithmetic"'])) == pytest.approx(0.0321)
 
 
 def _rt_closest_pair(shifting: bool, t: float = 1.5) -> float:

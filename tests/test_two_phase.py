@@ -233,3 +233,44 @@ def test_disc_takes_whole_shells_closest_to_its_area():
     # a disc cut by the domain keeps the inside test
     m = disc_sites((0.1, 0.5), 0.25, x, y, dx * dx, (0.0, 0.0), (1.0, 2.0))
     assert np.array_equal(m, np.hypot(x - 0.1, y - 0.5) < 0.25)
+
+
+@pytest.mark.parametrize("mean", ["harmonic", "arithmetic"])
+def test_layered_shear_viscosity_mean(mean):
+    """Two layers sheared between walls (mu 1 below y = 0.5, 10 above, equal densities, periodic in x): the steady profile
+    is piecewise linear with one shear stress tau = U / (0.5 / mu_1 + 0.5 / mu_2) in both layers, so Eq. 13 applied to it
+    should give no acceleration. The harmonic pair mean (the seed's) is the layers' series resistance: at the interface
+    rows it leaves 3.0 % of the layer terms' scale tau / (rho dx) (bound 5 %; the bulk rows give zero); the arithmetic
+    mean (``solver.viscosity_mean = "arithmetic"``) over-weights the stiff layer and leaves 1.97 tau / (rho dx)."""
+    from warpsph.integrator import predict_velocities
+
+    mu1, mu2, u_top, dx = 1.0, 10.0, 1.0, 0.025
+    case = box_case(dx=dx, nu=None, gravity=[0.0, 0.0],
+                    domain={"lower": [0.0, 0.0], "upper": [0.25, 1.0], "periodic": [True, False]},
+                    walls={"bottom": {"velocity": [0.0, 0.0]}, "top": {"velocity": [u_top, 0.0]}},
+                    phase=[{"name": "soft", "rho0": 1.0, "mu": mu1, "fill": {"box": {"lower": [0.0, 0.0], "upper": [0.25, 0.5]}}},
+                           {"name": "stiff", "rho0": 1.0, "mu": mu2, "fill": "remaining"}],
+                    solver={"viscous_transpose": False, "viscosity_mean": mean})
+    sim = Simulation(case, "cpu")
+    nf = sim.state.fluid_count
+    tau = u_top / (0.5 / mu1 + 0.5 / mu2)
+    x = sim.state.x.numpy()
+    y = x[:nf, 1]
+    v = np.zeros((len(x), 2), dtype=np.float32)
+    v[:nf, 0] = np.where(y < 0.5, tau / mu1 * y, tau / mu1 * 0.5 + tau / mu2 * (y - 0.5))
+    sim.state.v.assign(v)
+    sim.neighbors.build(sim.state.x, sim.params)
+    update_density(sim)
+    dt = 1e-6
+    sim.dt_array.fill_(dt)
+    predict_velocities(sim)
+    acc = (sim.v_star.numpy()[:nf, 0] - v[:nf, 0]) / dt
+    bulk = (np.abs(y - 0.5) > 3.5 * dx) & (y > 3.5 * dx) & (y < 1.0 - 3.5 * dx)
+    near = np.abs(y - 0.5) < 3.0 * dx
+    scale = tau / (1.0 * dx)  # the size of one layer's stress term on a particle
+    assert np.abs(acc[bulk]).max() < 1e-3 * scale  # linear in each layer: Morris' operator is exact there
+    worst = np.abs(acc[near]).max() / scale
+    if mean == "harmonic":
+        assert worst < 0.05, worst
+    else:
+        assert worst > 0.5, worst

@@ -143,6 +143,8 @@ class Solver:
     dt_min: float = 1e-12  # a step below this is a collapse and stops the run [s]
     void_stop: float = 0.4  # a fluid number density below this x the lattice's means a void: stops the run (0: never)
     viscous: str = "morris"  # Eq. 13 as Morris: u_ab (r.gradW), or "cleary": (u_ab.r) gradW with xi = 8 (central)
+    # mean of mu over a pair in Eq. 13: "harmonic" (the seed's, 2 mu_a mu_b / (mu_a + mu_b)) or "arithmetic" ((mu_a + mu_b) / 2)
+    viscosity_mean: str = "harmonic"
     viscous_transpose: bool = True  # add div(mu grad u^T) where phases' viscosities differ
     viscous_transpose_density: str = "pair"  # 1/rho of that term: "pair" (2/(rho_a+rho_b), as grad p) or "particle" (1/rho_a)
     # alpha of the PPE's density-invariance term (Asai et al. 2012; docs/method.md), 0: off; None (the default): DENSITY_RELAX_CSF
@@ -367,6 +369,8 @@ def validate(case: Case) -> Case:
         _fail("solver.reprojection", f'must be "rate" or "step", got {s.reprojection!r}')
     if s.divergence not in ("difference", "renormalised", "compatible"):
         _fail("solver.divergence", f'must be "difference", "renormalised" or "compatible", got {s.divergence!r}')
+    if s.viscosity_mean not in ("harmonic", "arithmetic"):
+        _fail("solver.viscosity_mean", f'must be "harmonic" or "arithmetic", got {s.viscosity_mean!r}')
     if s.viscous not in ("morris", "cleary"):
         _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
     if s.ppe_precond not in ("auto", "amg", "lu", "jacobi"):

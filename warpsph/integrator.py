@@ -109,7 +109,7 @@ def predict_velocities(sim) -> None:
         dim=s.fluid_count,
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
                 nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
-                sim.transpose_mode, sim.grad_v],
+                int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v],
         outputs=[sim.v_star],
         device=sim.device,
     )

@@ -58,7 +58,9 @@ def effective_nu_max(case: Case) -> float:
     for a in case.phases:
         for b in case.phases:
             mu_a, mu_b = case.phase_mu(a), case.phase_mu(b)
-            if mu_a + mu_b > 0:
+            if case.solver.viscosity_mean == "arithmetic":
+                nu = max(nu, 0.5 * (mu_a + mu_b) / a.rho0)
+            elif mu_a + mu_b > 0:
                 nu = max(nu, 2.0 * mu_a * mu_b / (mu_a + mu_b) / a.rho0)
     return nu
 

@@ -33,11 +33,14 @@ from .state import TAG_FLUID, SphParams
 
 
 @wp.func
-def viscous_pair(mu_a: float, mu_b: float, f_ab: float) -> float:
-    """4 mu_a mu_b / (mu_a + mu_b) * F_ab (twice the harmonic mean; Eq. 13)."""
+def viscous_pair(mu_a: float, mu_b: float, f_ab: float, arithmetic: int) -> float:
+    """4 mu_a mu_b / (mu_a + mu_b) * F_ab (twice the harmonic mean; Eq. 13), or (mu_a + mu_b) F_ab (twice the
+    arithmetic mean, ``solver.viscosity_mean = "arithmetic"``)."""
     s = mu_a + mu_b
     w = float(0.0)
-    if s > 0.0:
+    if arithmetic != 0:
+        w = s * f_ab
+    elif s > 0.0:
         w = 4.0 * mu_a * mu_b / s * f_ab
     return w
 
@@ -84,6 +87,7 @@ def predict_velocity(
     prm: SphParams,
     dt: wp.array(dtype=float),
     central: int,
+    arithmetic: int,
     transpose: int,
     grad_v: wp.array(dtype=wp.mat22),
     v_star: wp.array(dtype=wp.vec2),
@@ -107,7 +111,7 @@ def predict_velocity(
             coef = float(0.0)
             if tag[j] == TAG_FLUID:
                 vab = vi - v[j]
-                coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0)
+                coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0, arithmetic)
                 if transpose != 0:  # div(mu grad u^T), the stress part a viscosity jump adds
                     w_t = m[j] / (rho_i * rho[j])  # transpose = 1: (1/rho_a) V_b
                     if transpose == 2:  # pair density, as the pressure gradient: 2/(rho_a + rho_b) V_b
