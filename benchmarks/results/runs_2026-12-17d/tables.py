@@ -32,7 +32,9 @@ print("run: y_c(3), v_c,max (t), c_min (t) against TP2D [%]")
 for r in RUNS:
     m = read_metrics(HERE / r)
     s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"])
-    final = {"y_c_3": m["t"][-1] >= 3.0 - 1e-9, "v_max": True, "c_min": m["t"][-1] >= 2.5}  # c_min comes at ~1.9 s
+    # an extremum counts once a later output lies past it; y_c(3) needs t = 3 s
+    final = {"y_c_3": m["t"][-1] >= 3.0 - 1e-9, "v_max": m["t"][-1] > s.get("t_v_max", np.inf) + 0.04,
+             "c_min": m["t"][-1] > s.get("t_c_min", np.inf) + 0.04}
     e = {k: f"{100 * (s[k] / v - 1):+.2f}" if k in s and final[k] else "—" for k, v in TP2D.items()}
     print(f"  {r}: {e['y_c_3']} · {e['v_max']} ({s.get('t_v_max', float('nan')):.3f}) · {e['c_min']} "
           f"({s.get('t_c_min', float('nan')):.3f}); t_last = {m['t'][-1]:.2f}")
