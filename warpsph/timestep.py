@@ -53,6 +53,7 @@ def effective_nu_max(case: Case) -> float:
     a feels mu_ab / rho_a, which can exceed every phase's own mu / rho. Hysing TC2 (rho 1000/1, mu 10/0.1)
     has mu_ab / rho_bubble = 0.198 m^2/s against max(mu / rho) = 0.1: a limit built from the phases
     alone let the explicit viscous update run at twice its stable step (docs/stability.md).
+    With ``solver.viscosity_mean = "arithmetic"`` the pair's mean is (mu_a + mu_b) / 2 instead.
     """
     nu = 0.0
     for a in case.phases:

@@ -10,11 +10,10 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[2]))
 
 from warpsph.plot import read_metrics  # noqa: E402
-from warpsph.reference import bubble_summary, hysing_series  # noqa: E402
+from warpsph.reference import HYSING_TC1, bubble_errors, bubble_summary, hysing_series  # noqa: E402
 
 RUNS = ["arith_40", "arith_80", "arith_a0_40", "arith_pos_40", "arith_pos_80", "arith_pos_80_m1", "arith_pos_160",
         "pos_h12_40", "if0_40", "if0.5_40"]
-TP2D = {"y_c_3": 1.0813, "v_max": 0.2417, "c_min": 0.9013}
 TIMES = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
 
 
@@ -35,7 +34,8 @@ for r in RUNS:
     # an extremum counts once a later output lies past it; y_c(3) needs t = 3 s
     final = {"y_c_3": m["t"][-1] >= 3.0 - 1e-9, "v_max": m["t"][-1] > s.get("t_v_max", np.inf) + 0.04,
              "c_min": m["t"][-1] > s.get("t_c_min", np.inf) + 0.04}
-    e = {k: f"{100 * (s[k] / v - 1):+.2f}" if k in s and final[k] else "—" for k, v in TP2D.items()}
+    err = bubble_errors(s, HYSING_TC1)
+    e = {k: f"{100 * err['err_' + k]:+.2f}" if "err_" + k in err and final[k] else "—" for k in final}
     print(f"  {r}: {e['y_c_3']} · {e['v_max']} ({s.get('t_v_max', float('nan')):.3f}) · {e['c_min']} "
           f"({s.get('t_c_min', float('nan')):.3f}); t_last = {m['t'][-1]:.2f}")
 for key in ("v_c", "y_c", "circularity"):
