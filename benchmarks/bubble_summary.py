@@ -11,7 +11,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from warpsph.plot import hysing_case_of, read_metrics  # noqa: E402
-from warpsph.reference import hysing_scores  # noqa: E402
+from warpsph.reference import hysing_scores, label_drift  # noqa: E402
 
 
 def wall_time(run: Path) -> str:
@@ -47,4 +47,5 @@ for arg in [a for a in sys.argv[1:] if a != "--markdown"]:
               + ", ".join(f"{k} = {s[k]:.4f} at {s['t_' + k]:.3f} ({100 * e.get('err_' + k, float('nan')):+.2f} %)"
                           for k in (("v_max",) if case == 1 else ("v_max1", "v_max2")) if k in s) + ", "
               f"c_min = {s['c_min']:.4f} at {s['t_c_min']:.3f} ({100 * e.get('err_c_min', float('nan')):+.2f} %), wall {wall_time(run)}; "
-              "against MooNMD's series, rms " + ", ".join(f"{k[4:]} {v:.3g}" for k, v in e.items() if k.startswith("rms_")))
+              "against MooNMD's series, rms " + ", ".join(f"{k[4:]} {v:.3g}" for k, v in e.items() if k.startswith("rms_"))
+              + f"; label drift to t = 3 s {1e3 * label_drift(m['t'], m['y_c'], m['v_c']):+.2f} mm")

@@ -78,6 +78,47 @@ def test_shifting_conserves_mass_and_keeps_interface(device):
     assert np.abs(dr[rel, 1]).max() < 0.05 * 0.02
 
 
+def test_shifting_conserve_centroid(device):
+    """shifting.conserve_centroid subtracts each phase's mean shift: no phase's centroid moves, the velocity's
+    Taylor correction follows the new shift, and the shift of each particle changes by its phase's mean only.
+
+    A disordered light disc in a heavy box: Xu's shift moves the disc's particles by a mean of a few per cent of
+    their rms shift (the measure below must see that, or the test could not fail)."""
+    dx = 0.02
+    case = _two_phase({"circle": {"center": [0.5, 0.4], "radius": 0.2}}, dx=dx, gravity=[0.0, -1.0])
+    shifts = {}
+    for conserve in (False, True):
+        sim = Simulation(case, device)
+        sim.shifting.conserve_centroid = conserve
+        nf = sim.state.fluid_count
+        x = sim.state.x.numpy()
+        rng = np.random.default_rng(1)
+        x[:nf] += rng.uniform(-0.15, 0.15, (nf, 2)) * dx
+        inside = sim.state.phase.numpy()[:nf] == 1
+        x[:nf][inside, 1] += 0.3 * (x[:nf][inside, 1] - 0.4)  # stretch the disc upward: a gap at its top, a crowd below
+        sim.state.x.assign(x)
+        v = sim.state.v.numpy()
+        v[:nf, 0] = np.sin(3.0 * x[:nf, 1])
+        v[:nf, 1] = np.cos(2.0 * x[:nf, 0])
+        sim.state.v.assign(v)
+        sim.u_max = 0.1
+        _interface(sim)
+        sim.shifting.apply(sim, 0.005)
+        shifts[conserve] = (sim.shifting.dr.numpy()[:nf].astype(float), sim.shifting.dv.numpy()[:nf].astype(float),
+                            sim.shifting.grad.numpy()[:nf].astype(float))
+    phase = sim.state.phase.numpy()[:nf]
+    dr0, dv0, g = shifts[False]
+    dr1, dv1, _ = shifts[True]
+    for k in (0, 1):
+        sel = phase == k
+        rms = np.sqrt((dr0[sel] ** 2).sum(1).mean())
+        mean0 = dr0[sel].mean(0)
+        if k == 1:
+            assert np.abs(mean0).max() > 0.01 * rms  # Xu's shift alone moves the disc's centroid
+        assert np.abs(dr1[sel].mean(0)).max() < 1e-4 * rms  # with the option it does not
+        assert np.allclose(dr1[sel], dr0[sel] - mean0, atol=1e-4 * rms)
+    assert np.allclose(dv1, np.einsum("nij,nj->ni", g, dr1), rtol=1e-4, atol=1e-6 * np.abs(dv0).max())
+
 def test_short_bubble_rises(device):
     """A coarse Hysing-TC1-like bubble stays finite and rises for 0.1 s."""
     from warpsph.config import load_case

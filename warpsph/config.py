@@ -127,6 +127,7 @@ class Shifting:
     enabled: bool = True  # turn off to see the projection method cluster particles
     coefficient: float = 0.04  # C in dr = C * alpha * R (Xu 2009 Eq. 35; PySPH default 0.04)
     interface_factor: float = 1.0  # fraction of the shift kept normal to a fluid-fluid interface (0: tangential only)
+    conserve_centroid: bool = False  # subtract each phase's mean shift, so that shifting moves no phase's centroid
 
 
 @dataclass(frozen=True)

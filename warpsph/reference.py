@@ -83,6 +83,21 @@ def series_errors(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndar
     return out
 
 
+def label_drift(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, t_end: float = 3.0) -> float:
+    """y_c(t_end) - y_c(0) - int_0^t_end v_c dt [m]: how far the bubble's particles moved other than with their own
+    velocity (particle shifting, the position form of the density term), Simpson's rule on the output times.
+
+    The quadrature's own error is ~0.1 mm on Hysing TC1 with outputs every 0.05 s (Simpson against the trapezoid
+    rule; the drift summed step by step at dx = 1/80 agrees with it to 0.01 mm): docs/validation.md section 2.14."""
+    from scipy.integrate import simpson
+
+    t = np.asarray(t, dtype=float)
+    sel = t <= t_end + 1e-9
+    if sel.sum() < 3 or abs(t[sel][-1] - t_end) > 1e-9:
+        return float("nan")
+    return float(y_c[sel][-1] - y_c[0] - simpson(np.asarray(v_c, dtype=float)[sel], x=t[sel]))
+
+
 TC2_V_SPLIT = 1.45  # [s] MooNMD's v_c minimum between TC2's two maxima (0.2218 m/s at t = 1.4489 s)
 
 

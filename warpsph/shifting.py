@@ -16,6 +16,11 @@ The default keeps the whole shift (factor 1): with the tangential part only (fac
 al.'s free-surface rule) voids opened along the 1:10 Hysing interface and the bubble rose 9 % too
 fast at t = 1 s (docs/validation.md).
 
+With ``shifting.conserve_centroid`` each phase's mean shift is subtracted from its particles' shifts and the
+Taylor correction recomputed for the result, so that shifting moves no phase's centroid (Xu's shift does:
+pairs across an interface need not balance; Hysing TC1's bubble drifts down by 5.0 / 1.6 / 0.60 mm by t = 3 s
+at dx = 1/40 / 1/80 / 1/160, docs/validation.md section 2.14).
+
 Shifting runs at r^{n+1} with the neighbour list built at r* of the same step: positions move by
 dt (u^{n+1} - u^n) / 2 between the two, far less than the support.
 """
@@ -44,6 +49,7 @@ def compute_shift(
     normal_factor: float,
     dr: wp.array(dtype=wp.vec2),
     dv: wp.array(dtype=wp.vec2),
+    grad: wp.array(dtype=wp.mat22),
 ):
     i = wp.tid()
     xi = x[i]
@@ -77,6 +83,27 @@ def compute_shift(
             d = d - (1.0 - normal_factor) * wp.dot(d, n) * n
     dr[i] = d
     dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
+    grad[i] = wp.mat22(gux[0], gux[1], guy[0], guy[1])  # rows: grad u_x, grad u_y
+
+
+@wp.kernel
+def sum_shift_by_phase(dr: wp.array(dtype=wp.vec2), phase: wp.array(dtype=wp.int32),
+                       total: wp.array(dtype=wp.vec2), count: wp.array(dtype=float)):
+    i = wp.tid()
+    k = phase[i]
+    wp.atomic_add(total, k, dr[i])
+    wp.atomic_add(count, k, 1.0)
+
+
+@wp.kernel
+def remove_phase_mean(total: wp.array(dtype=wp.vec2), count: wp.array(dtype=float), phase: wp.array(dtype=wp.int32),
+                      grad: wp.array(dtype=wp.mat22), dr: wp.array(dtype=wp.vec2), dv: wp.array(dtype=wp.vec2)):
+    """dr_i -= the mean shift of i's phase (particle volumes are equal within a phase); dv_i = (grad u)_i dr_i again."""
+    i = wp.tid()
+    k = phase[i]
+    d = dr[i] - total[k] / count[k]
+    dr[i] = d
+    dv[i] = grad[i] * d
 
 
 @wp.kernel
@@ -88,13 +115,18 @@ def apply_shift(dr: wp.array(dtype=wp.vec2), dv: wp.array(dtype=wp.vec2), prm: S
 
 
 class Shifting:
-    def __init__(self, sim, coefficient: float, interface_factor: float):
+    def __init__(self, sim, coefficient: float, interface_factor: float, conserve_centroid: bool = False):
         n = sim.state.fluid_count
         self.coefficient = coefficient
         self.interface_factor = interface_factor
+        self.conserve_centroid = conserve_centroid
         self.dr = wp.zeros(n, dtype=wp.vec2, device=sim.device)
         self.dv = wp.zeros(n, dtype=wp.vec2, device=sim.device)
+        self.grad = wp.zeros(n, dtype=wp.mat22, device=sim.device)
         self.no_normal = wp.zeros(n, dtype=wp.vec2, device=sim.device)
+        nph = max(1, len(sim.case.phases))
+        self.phase_total = wp.zeros(nph, dtype=wp.vec2, device=sim.device)
+        self.phase_count = wp.zeros(nph, dtype=float, device=sim.device)
 
     def apply(self, sim, dt: float) -> None:
         s, nl = sim.state, sim.neighbors
@@ -102,5 +134,12 @@ class Shifting:
         coef_alpha = self.coefficient * sim.u_max * dt
         wp.launch(compute_shift, dim=s.fluid_count,
                   inputs=[s.x, s.v, sim.theta, s.tag, unit, nl.start, nl.nbr, sim.params, coef_alpha, self.interface_factor],
-                  outputs=[self.dr, self.dv], device=sim.device)
+                  outputs=[self.dr, self.dv, self.grad], device=sim.device)
+        if self.conserve_centroid:
+            self.phase_total.zero_()
+            self.phase_count.zero_()
+            wp.launch(sum_shift_by_phase, dim=s.fluid_count, inputs=[self.dr, s.phase],
+                      outputs=[self.phase_total, self.phase_count], device=sim.device)
+            wp.launch(remove_phase_mean, dim=s.fluid_count, inputs=[self.phase_total, self.phase_count, s.phase, self.grad],
+                      outputs=[self.dr, self.dv], device=sim.device)
         wp.launch(apply_shift, dim=s.fluid_count, inputs=[self.dr, self.dv, sim.params], outputs=[s.x, s.v], device=sim.device)

@@ -128,7 +128,8 @@ class Simulation:
                                        force=st.force if st else "mean", curvature=st.curvature if st else "particle")
         self.shifting = None
         if case.shifting.enabled:
-            self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor)
+            self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor,
+                                     case.shifting.conserve_centroid)
         self.t = 0.0
         self.steps = 0
         self.last_report: StepReport | None = None
