@@ -72,6 +72,7 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"void_stop": 1.0}}, "solver.void_stop"),
     ({"solver": {"void_stop": -0.1}}, "solver.void_stop"),
     ({"solver": {"ppe_graph": "yes"}}, "solver.ppe_graph"),
+    ({"shifting": {"conserve_centroid": 1}}, "shifting.conserve_centroid"),
     ({"metrics": ["speed"]}, "metrics[0]"),
     ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
     ({"surface_tension": {"sigma": 1.0, "force": "average"}}, "surface_tension.force"),

@@ -85,11 +85,12 @@ def test_shifting_conserve_centroid(device):
     A disordered light disc in a heavy box: Xu's shift moves the disc's particles by a mean of a few per cent of
     their rms shift (the measure below must see that, or the test could not fail)."""
     dx = 0.02
-    case = _two_phase({"circle": {"center": [0.5, 0.4], "radius": 0.2}}, dx=dx, gravity=[0.0, -1.0])
     shifts = {}
     for conserve in (False, True):
+        case = _two_phase({"circle": {"center": [0.5, 0.4], "radius": 0.2}}, dx=dx, gravity=[0.0, -1.0],
+                          shifting={"conserve_centroid": conserve})
         sim = Simulation(case, device)
-        sim.shifting.conserve_centroid = conserve
+        assert sim.shifting.conserve_centroid is conserve
         nf = sim.state.fluid_count
         x = sim.state.x.numpy()
         rng = np.random.default_rng(1)
