@@ -108,8 +108,8 @@ def test_shifting_conserve_centroid(device):
         shifts[conserve] = (sim.shifting.dr.numpy()[:nf].astype(float), sim.shifting.dv.numpy()[:nf].astype(float),
                             sim.shifting.grad.numpy()[:nf].astype(float))
     phase = sim.state.phase.numpy()[:nf]
-    dr0, dv0, g = shifts[False]
-    dr1, dv1, _ = shifts[True]
+    dr0, dv0, _ = shifts[False]
+    dr1, dv1, g = shifts[True]  # the velocity gradients are kept only with the option
     for k in (0, 1):
         sel = phase == k
         rms = np.sqrt((dr0[sel] ** 2).sum(1).mean())
@@ -119,6 +119,7 @@ def test_shifting_conserve_centroid(device):
         assert np.abs(dr1[sel].mean(0)).max() < 1e-4 * rms  # with the option it does not
         assert np.allclose(dr1[sel], dr0[sel] - mean0, atol=1e-4 * rms)
     assert np.allclose(dv1, np.einsum("nij,nj->ni", g, dr1), rtol=1e-4, atol=1e-6 * np.abs(dv0).max())
+
 
 def test_short_bubble_rises(device):
     """A coarse Hysing-TC1-like bubble stays finite and rises for 0.1 s."""

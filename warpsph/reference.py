@@ -95,6 +95,7 @@ def label_drift(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, t_end: float = 
     sel = t <= t_end + 1e-9
     if sel.sum() < 3 or abs(t[sel][-1] - t_end) > 1e-9:
         return float("nan")
+    y_c = np.asarray(y_c, dtype=float)
     return float(y_c[sel][-1] - y_c[0] - simpson(np.asarray(v_c, dtype=float)[sel], x=t[sel]))
 
 

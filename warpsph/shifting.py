@@ -27,6 +27,7 @@ dt (u^{n+1} - u^n) / 2 between the two, far less than the support.
 
 from __future__ import annotations
 
+import numpy as np
 import warp as wp
 
 from .kernels import grad_w_quintic
@@ -49,6 +50,7 @@ def compute_shift(
     normal_factor: float,
     dr: wp.array(dtype=wp.vec2),
     dv: wp.array(dtype=wp.vec2),
+    keep_grad: int,
     grad: wp.array(dtype=wp.mat22),
 ):
     i = wp.tid()
@@ -83,16 +85,14 @@ def compute_shift(
             d = d - (1.0 - normal_factor) * wp.dot(d, n) * n
     dr[i] = d
     dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
-    grad[i] = wp.mat22(gux[0], gux[1], guy[0], guy[1])  # rows: grad u_x, grad u_y
+    if keep_grad != 0:  # shifting.conserve_centroid only: remove_phase_mean recomputes dv from it
+        grad[i] = wp.mat22(gux[0], gux[1], guy[0], guy[1])  # rows: grad u_x, grad u_y
 
 
 @wp.kernel
-def sum_shift_by_phase(dr: wp.array(dtype=wp.vec2), phase: wp.array(dtype=wp.int32),
-                       total: wp.array(dtype=wp.vec2), count: wp.array(dtype=float)):
+def sum_shift_by_phase(dr: wp.array(dtype=wp.vec2), phase: wp.array(dtype=wp.int32), total: wp.array(dtype=wp.vec2)):
     i = wp.tid()
-    k = phase[i]
-    wp.atomic_add(total, k, dr[i])
-    wp.atomic_add(count, k, 1.0)
+    wp.atomic_add(total, phase[i], dr[i])
 
 
 @wp.kernel
@@ -122,11 +122,13 @@ class Shifting:
         self.conserve_centroid = conserve_centroid
         self.dr = wp.zeros(n, dtype=wp.vec2, device=sim.device)
         self.dv = wp.zeros(n, dtype=wp.vec2, device=sim.device)
-        self.grad = wp.zeros(n, dtype=wp.mat22, device=sim.device)
         self.no_normal = wp.zeros(n, dtype=wp.vec2, device=sim.device)
-        nph = max(1, len(sim.case.phases))
-        self.phase_total = wp.zeros(nph, dtype=wp.vec2, device=sim.device)
-        self.phase_count = wp.zeros(nph, dtype=float, device=sim.device)
+        # shifting.conserve_centroid: the velocity gradients, the per-phase sums of the shift, and each phase's particle
+        # count (fixed: particles never change phase)
+        self.grad = wp.zeros(n if conserve_centroid else 0, dtype=wp.mat22, device=sim.device)
+        counts = np.bincount(sim.state.phase.numpy()[:n], minlength=max(1, len(sim.case.phases)))
+        self.phase_total = wp.zeros(len(counts), dtype=wp.vec2, device=sim.device)
+        self.phase_count = wp.array(np.maximum(counts, 1).astype(np.float32), dtype=float, device=sim.device)
 
     def apply(self, sim, dt: float) -> None:
         s, nl = sim.state, sim.neighbors
@@ -134,12 +136,11 @@ class Shifting:
         coef_alpha = self.coefficient * sim.u_max * dt
         wp.launch(compute_shift, dim=s.fluid_count,
                   inputs=[s.x, s.v, sim.theta, s.tag, unit, nl.start, nl.nbr, sim.params, coef_alpha, self.interface_factor],
-                  outputs=[self.dr, self.dv, self.grad], device=sim.device)
+                  outputs=[self.dr, self.dv, int(self.conserve_centroid), self.grad], device=sim.device)
         if self.conserve_centroid:
             self.phase_total.zero_()
-            self.phase_count.zero_()
-            wp.launch(sum_shift_by_phase, dim=s.fluid_count, inputs=[self.dr, s.phase],
-                      outputs=[self.phase_total, self.phase_count], device=sim.device)
+            wp.launch(sum_shift_by_phase, dim=s.fluid_count, inputs=[self.dr, s.phase], outputs=[self.phase_total],
+                      device=sim.device)
             wp.launch(remove_phase_mean, dim=s.fluid_count, inputs=[self.phase_total, self.phase_count, s.phase, self.grad],
                       outputs=[self.dr, self.dv], device=sim.device)
         wp.launch(apply_shift, dim=s.fluid_count, inputs=[self.dr, self.dv, sim.params], outputs=[s.x, s.v], device=sim.device)
