@@ -30,10 +30,18 @@ def lattice(case: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
 
 
 def fill_mask(fill: Fill, x: np.ndarray, y: np.ndarray, cell: float, domain) -> np.ndarray:
-    """Lattice sites (x, y) of a fill shape; cell is the lattice cell area [m^2], domain the case's box."""
+    """Lattice sites (x, y) of a fill shape (or union of shapes); cell is the lattice cell area [m^2], domain the case's box."""
+    if fill.union:
+        mask = np.zeros_like(x, dtype=bool)
+        for part in fill.union:
+            mask |= fill_mask(part, x, y, cell, domain)
+        return mask
     if fill.circle is not None:
         c = fill.circle
         return disc_sites(c.center, c.radius, x, y, cell, domain.lower, domain.upper)
+    if fill.ellipse is not None:
+        e = fill.ellipse
+        return ((x - e.center[0]) / e.semi_axes[0]) ** 2 + ((y - e.center[1]) / e.semi_axes[1]) ** 2 < 1.0
     if fill.box is not None:
         b = fill.box
         return (x >= b.lower[0]) & (x < b.upper[0]) & (y >= b.lower[1]) & (y < b.upper[1])

@@ -45,7 +45,7 @@ class CaseError(ValueError):
 
 WALL_SIDES = ("bottom", "top", "left", "right")
 WALL_TYPES = ("no-slip", "free-slip")
-METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "disorder", "net_flux")
+METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "deformation", "disorder", "net_flux")
 PRESSURE_GAUGES = ("mean",)
 PPE_SOLVERS = ("rs", "sa")
 
@@ -77,6 +77,14 @@ class Circle:
 
 
 @dataclass(frozen=True)
+class Ellipse:
+    """Axis-aligned ellipse ((x - cx) / a)^2 + ((y - cy) / b)^2 < 1."""
+
+    center: tuple[float, float]  # [m]
+    semi_axes: tuple[float, float]  # a along x, b along y [m]
+
+
+@dataclass(frozen=True)
 class Box:
     lower: tuple[float, float]  # [m]
     upper: tuple[float, float]  # [m]
@@ -94,12 +102,17 @@ class SineLayer:
 
 @dataclass(frozen=True)
 class Fill:
-    """Where a phase sits at t = 0. Exactly one of the shapes, or ``remaining``."""
+    """Where a phase sits at t = 0. Exactly one of the shapes, or ``remaining``, or a union of shapes.
+
+    In a case file a list of shape tables is their union: ``fill = [{ circle = {...} }, { ellipse = {...} }]``.
+    """
 
     remaining: bool = False  # every lattice site no other phase claims
     circle: Circle | None = None
+    ellipse: Ellipse | None = None
     box: Box | None = None
     sine: SineLayer | None = None
+    union: tuple["Fill", ...] = ()  # the sites of any of these shapes (each a one-shape Fill)
 
 
 @dataclass(frozen=True)
@@ -447,8 +460,8 @@ def validate(case: Case) -> Case:
         bottom, top = case.wall("bottom"), case.wall("top")
         if not d.periodic[0] or bottom is None or top is None:
             _fail("metrics", "couette_linf needs a domain periodic in x with bottom and top walls")
-    if ("bubble" in case.metrics or "y_tip" in case.metrics) and len(case.phases) < 2:
-        _fail("metrics", "bubble and y_tip metrics need two phases; the last phase is the bubble / light fluid")
+    if any(m in case.metrics for m in ("bubble", "y_tip", "deformation")) and len(case.phases) < 2:
+        _fail("metrics", "bubble, y_tip and deformation metrics need two phases; they measure the lightest phase")
     st = case.surface_tension
     if st is not None and st.force == "auto":  # resolved here, so resolved.toml names the form that ran
         case = dataclasses.replace(case, surface_tension=dataclasses.replace(st, force=csf_auto_force(case)))
@@ -487,12 +500,21 @@ def csf_auto_force(case: "Case") -> str:
     return "balanced" if max(rho) / min(rho) <= CSF_AUTO_MAX_RATIO else "mean"
 
 
-def _check_fill(path: str, fill: Fill, case: Case) -> None:
-    shapes = [n for n in ("circle", "box", "sine") if getattr(fill, n) is not None]
+FILL_SHAPES = ("circle", "ellipse", "box", "sine")
+
+
+def _check_fill(path: str, fill: Fill, case: Case, in_union: bool = False) -> None:
+    shapes = [n for n in FILL_SHAPES if getattr(fill, n) is not None]
     if fill.remaining:
         shapes.append("remaining")
+    if fill.union:
+        shapes.append("union")
+    if in_union and (fill.remaining or fill.union):
+        _fail(path, 'a list of fills holds shapes only (circle, ellipse, box, sine), not "remaining" or another list')
     if len(shapes) != 1:
-        _fail(path, f'give exactly one of "remaining", circle, box or sine (got {len(shapes)})')
+        _fail(path, f'give exactly one of "remaining", circle, ellipse, box, sine or a list of them (got {len(shapes)})')
+    for k, part in enumerate(fill.union):
+        _check_fill(f"{path}[{k}]", part, case, in_union=True)
     lo, hi = case.domain.lower, case.domain.upper
     if fill.circle is not None:
         c = fill.circle
@@ -500,6 +522,14 @@ def _check_fill(path: str, fill: Fill, case: Case) -> None:
         _positive(f"{path}.circle.radius", c.radius)
         if not (lo[0] <= c.center[0] <= hi[0] and lo[1] <= c.center[1] <= hi[1]):
             _fail(f"{path}.circle.center", "must lie inside the domain")
+    if fill.ellipse is not None:
+        e = fill.ellipse
+        _finite_vec(f"{path}.ellipse.center", e.center)
+        _finite_vec(f"{path}.ellipse.semi_axes", e.semi_axes)
+        if min(e.semi_axes) <= 0.0:
+            _fail(f"{path}.ellipse.semi_axes", f"must be positive, got {list(e.semi_axes)}")
+        if not (lo[0] <= e.center[0] <= hi[0] and lo[1] <= e.center[1] <= hi[1]):
+            _fail(f"{path}.ellipse.center", "must lie inside the domain")
     if fill.box is not None:
         b = fill.box
         if not (b.upper[0] > b.lower[0] and b.upper[1] > b.lower[1]):
@@ -516,11 +546,18 @@ def _check_fill(path: str, fill: Fill, case: Case) -> None:
 
 
 def _fill_from_raw(raw: Any, path: str) -> Any:
-    """Accept the string "remaining" as a shorthand for { remaining = true }."""
+    """Accept the string "remaining" as a shorthand for { remaining = true }, a list of shapes as { union = [...] }."""
     if raw == "remaining":
         return {"remaining": True}
     if isinstance(raw, str):
-        _fail(path, f'unknown fill {raw!r}; use "remaining" or a table (circle, box, sine)')
+        _fail(path, f'unknown fill {raw!r}; use "remaining", a table (circle, ellipse, box, sine) or a list of tables')
+    if isinstance(raw, list):
+        if not raw:
+            _fail(path, "an empty list of fills covers nothing")
+        for k, part in enumerate(raw):
+            if not isinstance(part, dict):
+                _fail(f"{path}[{k}]", f"expected a shape table (circle, ellipse, box, sine), got {part!r}")
+        return {"union": raw}
     return raw
 
 
@@ -726,7 +763,7 @@ def case_to_dict(case: Case) -> dict:
                 val = getattr(v, f.name)
                 if val is None:
                     continue  # TOML has no null: an absent key means the default None
-                if isinstance(v, Fill) and val is False:
+                if isinstance(v, Fill) and (val is False or val == ()):
                     continue
                 out[f.name] = conv(val)
             return out
@@ -738,4 +775,7 @@ def case_to_dict(case: Case) -> dict:
 
     d = conv(case)
     d["phase"] = d.pop("phases")
+    for ph in d["phase"]:  # a union is written as the case file gives it: a list of shape tables
+        if "union" in ph.get("fill", {}):
+            ph["fill"] = ph["fill"]["union"]
     return d

@@ -38,7 +38,12 @@ def couette_linf(sim, f) -> dict[str, float]:
 
 
 def _light_phase(case) -> int:
-    return int(np.argmin([ph.rho0 for ph in case.phases]))
+    """The phase the bubble metrics measure: the lightest; of equally light phases the last listed that a shape fills
+    (not "remaining"), so a drop of the ambient's density is the drop."""
+    rho = [ph.rho0 for ph in case.phases]
+    light = [k for k, r in enumerate(rho) if r == min(rho)]
+    shaped = [k for k in light if not case.phases[k].fill.remaining]
+    return (shaped or light)[-1]
 
 
 # The bubble's interface for the circularity: the 0.5 contour of the colour smoothed with the quintic kernel at
@@ -137,6 +142,18 @@ def bubble(sim, f) -> dict[str, float]:
     return {"y_c": yc, "v_c": vc, "circularity": float(circularity_of(lines)), "bubble_area": area}
 
 
+def deformation(sim, f) -> dict[str, float]:
+    """Shape of the bubble phase (``_light_phase``) from its second moments about its centroid:
+    D = (I_xx - I_yy) / (I_xx + I_yy), I_xx = sum V (x - x_c)^2 (particle volumes); an ellipse of semi-axes a (x), b (y)
+    has D = (a^2 - b^2) / (a^2 + b^2), a circle 0. For one compact region (an oscillating drop)."""
+    k = _light_phase(sim.case)
+    sel = (f["tag"] == 0) & (f["phase"] == k)
+    vol = sim.host_mass[sel] / sim.case.phases[k].rho0
+    r = f["x"][sel] - np.sum(vol[:, None] * f["x"][sel], axis=0) / vol.sum()
+    ixx, iyy = float(np.sum(vol * r[:, 0] ** 2)), float(np.sum(vol * r[:, 1] ** 2))
+    return {"deformation": (ixx - iyy) / (ixx + iyy)}
+
+
 def y_tip(sim, f) -> dict[str, float]:
     """Highest point of the light fluid (Rayleigh-Taylor): max y over its particles [m]."""
     k = _light_phase(sim.case)
@@ -178,6 +195,7 @@ def net_flux(sim, f) -> dict[str, float]:
 REGISTRY = {
     "bubble": bubble,
     "y_tip": y_tip,
+    "deformation": deformation,
     "disorder": disorder,
     "net_flux": net_flux,
     "kinetic_energy": kinetic_energy,

@@ -1,0 +1,102 @@
+"""Oscillating 2D drop (cases/oscillating_drop.toml): the n = 2 capillary frequency against linear theory, with wall times.
+
+Each resolution runs the case to t_end with VTK off, writes its run folder (metrics.csv: the drop's deformation
+D = (I_xx - I_yy) / (I_xx + I_yy)) and fits D(t) = c + A exp(-gamma t) cos(omega t + phi). The reference is the linear
+viscous theory of warpsph.analytic (drop_response: eta(t) / eta(0) of a drop released at rest, both fluids viscous),
+fitted with the same model at the same output times; R is the radius of the drop's area. Also printed: the inviscid
+omega_2 = sqrt(6 sigma / ((rho_in + rho_out) R^3)), the normal mode (drop_mode), and the rms of D(t) / D(0) - eta(t) / eta(0).
+A finished run folder is read, not rerun.
+
+Usage: python benchmarks/oscillating_drop.py --out out/drop [--per-radius 10,20] [--device cpu] [--set KEY=VALUE ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import math
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from warpsph.analytic import drop_frequency, drop_mode, drop_response, fit_damped_cosine  # noqa: E402
+from warpsph.config import load_case  # noqa: E402
+from warpsph.io.run import RunWriter  # noqa: E402
+from warpsph.plot import read_metrics  # noqa: E402
+from warpsph.simulation import Simulation  # noqa: E402
+
+
+def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
+    """(sigma, R, rho_in, mu_in, rho_out, mu_out) of the case's drop: the last phase, filled by an ellipse or circle."""
+    drop, ambient = case.phases[-1], case.phases[0]
+    shape = drop.fill.ellipse or drop.fill.circle
+    radius = math.sqrt(shape.semi_axes[0] * shape.semi_axes[1]) if drop.fill.ellipse else shape.radius
+    return (case.surface_tension.sigma, radius, drop.rho0, case.phase_mu(drop), ambient.rho0, case.phase_mu(ambient))
+
+
+def run_one(case, out: Path, device: str) -> str:
+    """Run into out unless it holds a finished run; returns the done line (steps, wall time, device)."""
+    done = out / "done"
+    if not done.exists():
+        writer = RunWriter(out, case, device, resume=False, overwrite=True, vtk=False)
+        writer.check_folder()
+        sim = Simulation(case, device=device)
+        writer.device = sim.device
+        writer.start(sim)
+        s = sim.run(writer=writer)
+        writer.finish(sim)
+        writer.close()
+        done.write_text(f"{s.steps} steps, {s.fluid_count} particles, {s.wall_s:.1f} s on {s.device}\n")
+    return done.read_text().strip()
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default=str(ROOT / "cases/oscillating_drop.toml"))
+    ap.add_argument("--per-radius", default="10,20", help="resolutions as particles per drop radius, R / dx")
+    ap.add_argument("--device", default="cpu")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    args = ap.parse_args()
+    out = Path(args.out)
+    rows = []
+    params = drop_parameters(load_case(args.case, args.set))
+    sigma, radius, rho_in, _, rho_out, _ = params
+    omega0 = drop_frequency(sigma, radius, rho_in, rho_out)
+    s_mode = drop_mode(*params)
+    print(f"R = {radius:g} m  inviscid omega_2 = {omega0:.4f} rad/s  viscous normal mode omega = {s_mode.imag:.4f}, "
+          f"gamma = {-s_mode.real:.4f} 1/s", flush=True)
+    for n in [int(k) for k in args.per_radius.split(",")]:
+        case = load_case(args.case, [f"dx={radius / n!r}", "output.vtk=false", *args.set])
+        line = run_one(case, out / f"r{n}", args.device)
+        m = read_metrics(out / f"r{n}")
+        t, d = m["t"], m["deformation"]
+        eta = drop_response(t, *params)
+        fit, ref = fit_damped_cosine(t, d, omega0), fit_damped_cosine(t, eta, omega0)
+        rows.append({"per_radius": n, "dx": case.dx, "omega_fit": fit["omega"], "gamma_fit": fit["gamma"],
+                     "omega_theory": ref["omega"], "gamma_theory": ref["gamma"], "err_omega": fit["omega"] / ref["omega"] - 1.0,
+                     "err_gamma": fit["gamma"] / ref["gamma"] - 1.0, "rms_shape": float(np.sqrt(np.mean((d / d[0] - eta) ** 2))),
+                     "D0": float(d[0]), "omega_inviscid": omega0, "amplitude": fit["amplitude"], "offset": fit["offset"],
+                     "rms_residual": fit["rms_residual"], "run": line, "date": datetime.date.today().isoformat()})
+        r = rows[-1]
+        print(f"R/dx = {n:3d}  omega = {r['omega_fit']:.4f} ({100 * r['err_omega']:+.2f} %)  gamma = {r['gamma_fit']:.3f} 1/s "
+              f"({100 * r['err_gamma']:+.1f} %)  against the viscous theory's {ref['omega']:.4f}, {ref['gamma']:.3f}  "
+              f"rms(D/D0 - eta) = {r['rms_shape']:.4f}  D(0) = {r['D0']:.4f}  [{line}]", flush=True)
+    for a, b in zip(rows, rows[1:]):
+        if a["err_omega"] * b["err_omega"] > 0:
+            order = math.log(a["err_omega"] / b["err_omega"]) / math.log(b["per_radius"] / a["per_radius"])
+            print(f"observed order of the frequency error {a['per_radius']} -> {b['per_radius']}: {order:.2f}")
+    with open(out / "oscillating_drop.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
