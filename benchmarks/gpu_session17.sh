@@ -3,7 +3,7 @@
 # ensembles of Hysing TC1 (docs/validation.md sections 2.8, 2.14), each resumed from its checkpoints while the machine is warm.
 # Usage (after the two set-up calls of ../shared/device/README.md):
 #   TESTS=1 ENS="cc160:1/160:4:shifting.conserve_centroid=true def160:1/160:6:-" DEADLINE=540 bash benchmarks/gpu_session17.sh
-# Each ENS entry is tag:dx:members:set[,set...] ("-" for none); members live in /root/runs/<tag>/m<k>, their metrics under $OUT/<tag>/.
+# Session 19 adds DROP (below). Each ENS entry is tag:dx:members:set[,set...] ("-" for none); members live in /root/runs/<tag>/m<k>, their metrics under $OUT/<tag>/.
 . "$(dirname "$0")/gpu_stage.sh"
 if [ "${TESTS:-0}" = 1 ]; then
   stage 300 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_ppe.py tests/test_two_phase.py \
@@ -30,4 +30,14 @@ for e in ${ENS:-}; do
     cp "$m"/metrics.csv "$m"/done "$m"/run.log "$OUT/$tag/$(basename "$m")/" 2>/dev/null
   done
 done
+# DROP="20,30,40": the oscillating drop (cases/oscillating_drop.toml, docs/validation.md section 7) at those R / dx on CUDA;
+# run folders in $W/drop, metrics, logs and the fit table under $OUT/drop/.
+if [ -n "${DROP:-}" ]; then
+  stage 60 python3 benchmarks/oscillating_drop.py --per-radius "$DROP" --device cuda --out "$W/drop" 2>&1 | grep -v Warn | tail -n 8
+  for m in "$W"/drop/r*; do
+    mkdir -p "$OUT/drop/$(basename "$m")"
+    cp "$m"/metrics.csv "$m"/done "$m"/run.log "$m"/resolved.toml "$OUT/drop/$(basename "$m")/" 2>/dev/null
+  done
+  cp "$W"/drop/oscillating_drop.csv "$OUT/drop/" 2>/dev/null
+fi
 echo "done after $(( $(date +%s) - start )) s"

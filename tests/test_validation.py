@@ -45,3 +45,23 @@ def test_hysing_tc2_dx40_density_ratio_1000():
     s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]) | two_peaks(m["t"], m["v_c"])
     e = bubble_errors(s, HYSING_TC2)
     assert abs(e["err_y_c_3"]) <= 0.01 and abs(e["err_v_max1"]) <= 0.03, e
+
+
+
+@pytest.mark.slow
+def test_oscillating_drop_against_viscous_theory_dx_r15():
+    """The n = 2 capillary mode of a 2D drop at R / dx = 15 against the linear viscous theory (warpsph.analytic's released
+    drop, fitted like the run). Measured 2026-12-18 (docs/validation.md section 7): omega +1.2 %, gamma -44 % (the
+    interface's boundary layer, 3.6 dx thick here, is under-resolved: -13 % at R/20, +6 % at R/30; omega -11.4 % and -0.1 %).
+    Bounds: |omega error| <= 3 % and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %."""
+    from warpsph.analytic import drop_frequency, drop_response, fit_damped_cosine
+
+    m, sim = _series("oscillating_drop.toml", ["dx=0.2/15"])
+    c = sim.case
+    e = c.phases[1].fill.ellipse
+    params = (c.surface_tension.sigma, float(np.sqrt(e.semi_axes[0] * e.semi_axes[1])), c.phases[1].rho0, c.phases[1].mu,
+              c.phases[0].rho0, c.phases[0].mu)
+    w0 = drop_frequency(params[0], params[1], params[2], params[4])
+    fit = fit_damped_cosine(m["t"], m["deformation"], w0)
+    ref = fit_damped_cosine(m["t"], drop_response(m["t"], *params), w0)
+    assert abs(fit["omega"] / ref["omega"] - 1.0) <= 0.03 and 0.4 <= fit["gamma"] / ref["gamma"] <= 1.2, (fit, ref)
