@@ -87,10 +87,6 @@ def main() -> int:
         print(f"R/dx = {n:3d}  omega = {r['omega_fit']:.4f} ({100 * r['err_omega']:+.2f} %)  gamma = {r['gamma_fit']:.3f} 1/s "
               f"({100 * r['err_gamma']:+.1f} %)  against the viscous theory's {ref['omega']:.4f}, {ref['gamma']:.3f}  "
               f"rms(D/D0 - eta) = {r['rms_shape']:.4f}  D(0) = {r['D0']:.4f}  [{line}]", flush=True)
-    for a, b in zip(rows, rows[1:]):
-        if a["err_omega"] * b["err_omega"] > 0:
-            order = math.log(a["err_omega"] / b["err_omega"]) / math.log(b["per_radius"] / a["per_radius"])
-            print(f"observed order of the frequency error {a['per_radius']} -> {b['per_radius']}: {order:.2f}")
     with open(out / "oscillating_drop.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

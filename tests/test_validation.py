@@ -51,9 +51,10 @@ def test_hysing_tc2_dx40_density_ratio_1000():
 @pytest.mark.slow
 def test_oscillating_drop_against_viscous_theory_dx_r15():
     """The n = 2 capillary mode of a 2D drop at R / dx = 15 against the linear viscous theory (warpsph.analytic's released
-    drop, fitted like the run). Measured 2026-12-18 (docs/validation.md section 7): omega +1.2 %, gamma -44 % (the
-    interface's boundary layer, 3.6 dx thick here, is under-resolved: -13 % at R/20, +6 % at R/30; omega -11.4 % and -0.1 %).
-    Bounds: |omega error| <= 3 % and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %."""
+    drop, fitted like the run). Measured 2026-12-18 (docs/validation.md section 7): omega +1.2 %, gamma -44 % here; from R/19
+    to R/30 omega within 2.6 % and gamma within 14 % except R/20 (omega -11.4 %). Bounds: |omega error| <= 3 % (the spread of
+    the finer runs) and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %, one without the
+    viscous term leaves the mode undamped."""
     from warpsph.analytic import drop_frequency, drop_response, fit_damped_cosine
 
     m, sim = _series("oscillating_drop.toml", ["dx=0.2/15"])
