@@ -8,6 +8,9 @@ omega_2 = sqrt(6 sigma / ((rho_in + rho_out) R^3)), the normal mode (drop_mode),
 A finished run folder is read, not rerun.
 
 Usage: python benchmarks/oscillating_drop.py --out out/drop [--per-radius 10,20] [--device cpu] [--set KEY=VALUE ...]
+                                            [--member K [--eps 1e-5]]
+A run folder with checkpoints but no "done" resumes from its newest checkpoint (so a device call that ran out of time can
+be continued by the next).
 """
 
 from __future__ import annotations
@@ -15,7 +18,6 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime
-import math
 import sys
 from pathlib import Path
 
@@ -28,25 +30,22 @@ from warpsph.analytic import drop_frequency, drop_mode, drop_response, fit_dampe
 from warpsph.config import load_case  # noqa: E402
 from warpsph.io.run import RunWriter  # noqa: E402
 from warpsph.plot import read_metrics  # noqa: E402
+from warpsph.reference import drop_parameters  # noqa: E402
 from warpsph.simulation import Simulation  # noqa: E402
 
 
-def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
-    """(sigma, R, rho_in, mu_in, rho_out, mu_out) of the case's drop: the last phase, filled by an ellipse or circle."""
-    drop, ambient = case.phases[-1], case.phases[0]
-    shape = drop.fill.ellipse or drop.fill.circle
-    radius = math.sqrt(shape.semi_axes[0] * shape.semi_axes[1]) if drop.fill.ellipse else shape.radius
-    return (case.surface_tension.sigma, radius, drop.rho0, case.phase_mu(drop), ambient.rho0, case.phase_mu(ambient))
-
-
-def run_one(case, out: Path, device: str) -> str:
-    """Run into out unless it holds a finished run; returns the done line (steps, wall time, device)."""
+def run_one(case, out: Path, device: str, member: int = 0, eps: float = 1e-5) -> str:
+    """Run into out unless it holds a finished run; returns the done line (steps, wall time, device). A member k > 0
+    starts with the fluid particles jittered by eps * dx (Simulation.jitter, seed k), as in tc1_ensemble.py."""
     done = out / "done"
     if not done.exists():
-        writer = RunWriter(out, case, device, resume=False, overwrite=True, vtk=False)
+        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").iterdir())
+        writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
         writer.check_folder()
         sim = Simulation(case, device=device)
         writer.device = sim.device
+        if member > 0 and not resume:
+            sim.jitter(eps, member)
         writer.start(sim)
         s = sim.run(writer=writer)
         writer.finish(sim)
@@ -62,6 +61,9 @@ def main() -> int:
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--out", required=True)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--member", type=int, default=0, help="round-off ensemble member: k > 0 jitters the start by --eps dx "
+                    "(run folders r<N>_m<k>)")
+    ap.add_argument("--eps", type=float, default=1e-5)
     args = ap.parse_args()
     out = Path(args.out)
     rows = []
@@ -73,12 +75,13 @@ def main() -> int:
           f"gamma = {-s_mode.real:.4f} 1/s", flush=True)
     for n in [int(k) for k in args.per_radius.split(",")]:
         case = load_case(args.case, [f"dx={radius / n!r}", "output.vtk=false", *args.set])
-        line = run_one(case, out / f"r{n}", args.device)
-        m = read_metrics(out / f"r{n}")
+        folder = out / (f"r{n}" if args.member == 0 else f"r{n}_m{args.member}")
+        line = run_one(case, folder, args.device, args.member, args.eps)
+        m = read_metrics(folder)
         t, d = m["t"], m["deformation"]
         eta = drop_response(t, *params)
         fit, ref = fit_damped_cosine(t, d, omega0), fit_damped_cosine(t, eta, omega0)
-        rows.append({"per_radius": n, "dx": case.dx, "omega_fit": fit["omega"], "gamma_fit": fit["gamma"],
+        rows.append({"per_radius": n, "member": args.member, "dx": case.dx, "omega_fit": fit["omega"], "gamma_fit": fit["gamma"],
                      "omega_theory": ref["omega"], "gamma_theory": ref["gamma"], "err_omega": fit["omega"] / ref["omega"] - 1.0,
                      "err_gamma": fit["gamma"] / ref["gamma"] - 1.0, "rms_shape": float(np.sqrt(np.mean((d / d[0] - eta) ** 2))),
                      "D0": float(d[0]), "omega_inviscid": omega0, "amplitude": fit["amplitude"], "offset": fit["offset"],
@@ -87,7 +90,7 @@ def main() -> int:
         print(f"R/dx = {n:3d}  omega = {r['omega_fit']:.4f} ({100 * r['err_omega']:+.2f} %)  gamma = {r['gamma_fit']:.3f} 1/s "
               f"({100 * r['err_gamma']:+.1f} %)  against the viscous theory's {ref['omega']:.4f}, {ref['gamma']:.3f}  "
               f"rms(D/D0 - eta) = {r['rms_shape']:.4f}  D(0) = {r['D0']:.4f}  [{line}]", flush=True)
-    with open(out / "oscillating_drop.csv", "w", newline="") as fh:
+    with open(out / ("oscillating_drop.csv" if args.member == 0 else f"oscillating_drop_m{args.member}.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)

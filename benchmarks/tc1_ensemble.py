@@ -46,10 +46,7 @@ def run_member(case_path: Path, overrides: list[str], k: int, eps: float, out: P
     sim = Simulation(case, device=device)
     writer.device = sim.device
     if k > 0 and not resume:
-        nf = sim.state.fluid_count
-        x = sim.state.x.numpy()
-        x[:nf] += (eps * case.dx * np.random.default_rng(k).uniform(-1.0, 1.0, (nf, 2))).astype(x.dtype)
-        sim.state.x.assign(x)
+        sim.jitter(eps, k)
     writer.start(sim)
     summary = sim.run(writer=writer)
     writer.finish(sim)

@@ -74,11 +74,26 @@ def test_union_round_trips_through_resolved_toml():
     ({"ellipse": {"center": [0.5, 0.5], "semi_axes": [0.1, 0.0]}}, "phase[1].fill.ellipse.semi_axes"),
     ({"ellipse": {"center": [1.5, 0.5], "semi_axes": [0.1, 0.1]}}, "phase[1].fill.ellipse.center"),
     ([{"circle": {"center": [0.5, 0.5], "radius": 0.1}, "box": {"lower": [0, 0], "upper": [0.1, 0.1]}}], "phase[1].fill[0]"),
+    ([{"circel": {"center": [0.5, 0.5], "radius": 0.1}}], "phase[1].fill[0].circel"),
+    ({"union": [{"circle": {"center": [0.5, 0.5], "radius": 0.1}}]}, "phase[1].fill.union"),
 ])
 def test_bad_fills_named(fill, key):
     with pytest.raises(CaseError) as e:
         _case(fill)
     assert str(e.value).startswith(key), str(e.value)
+
+
+def test_override_inside_a_list_fill_is_a_one_line_error():
+    """--set into a fill that is a list (or "remaining") names the key and says to override the fill whole."""
+    from warpsph.config import apply_overrides
+
+    data = {"dx": 0.02, "nu": 0.01, "phase": [{"name": "l", "rho0": 1000.0, "fill": "remaining"},
+                                                {"name": "drop", "rho0": 1.0, "fill": [{"circle": {"center": [0.3, 0.3], "radius": 0.1}}]}]}
+    for key in ("phase.drop.fill.circle.radius=0.2", "phase.l.fill.circle.radius=0.2"):
+        with pytest.raises(CaseError, match="not a table; override it whole"):
+            apply_overrides(data, [key])
+    whole = apply_overrides(data, ["phase.drop.fill=[{circle={center=[0.5,0.5],radius=0.2}}]"])
+    assert case_from_dict(whole).phases[1].fill.union[0].circle.radius == 0.2
 
 
 def test_bubble_metrics_measure_the_drop_among_equal_densities():
@@ -105,3 +120,7 @@ def test_viscous_drop_theory_limits():
     assert abs(-s.real / (4 * 1e-3 / 0.2**2) - 1.0) < 0.03 and abs(s.imag / drop_frequency(1.0, 0.2, 1.0, 0.0) - 1.0) < 0.01
     s = drop_mode(1.0, 0.2, 1.0, 1e-4, 1.0, 1e-4)
     assert abs((w0 - s.imag) / -s.real - 1.0) < 0.05, s
+    with pytest.raises(ValueError, match="no oscillating mode"):  # Oh = 1.1: past critical damping, fsolve finds s = 0
+        drop_mode(1.0, 0.2, 1.0, 0.5, 1.0, 0.5)
+    with pytest.raises(ValueError, match="Talbot"):  # 39 radians: past what the fixed Talbot rule resolves
+        drop_response([2.0], 1.0, 0.2, 1.0, 0.02, 1.0, 0.02)

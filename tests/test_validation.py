@@ -47,7 +47,6 @@ def test_hysing_tc2_dx40_density_ratio_1000():
     assert abs(e["err_y_c_3"]) <= 0.01 and abs(e["err_v_max1"]) <= 0.03, e
 
 
-
 @pytest.mark.slow
 def test_oscillating_drop_against_viscous_theory_dx_r15():
     """The n = 2 capillary mode of a 2D drop at R / dx = 15 against the linear viscous theory (warpsph.analytic's released
@@ -56,12 +55,10 @@ def test_oscillating_drop_against_viscous_theory_dx_r15():
     the finer runs) and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %, one without the
     viscous term leaves the mode undamped."""
     from warpsph.analytic import drop_frequency, drop_response, fit_damped_cosine
+    from warpsph.reference import drop_parameters
 
     m, sim = _series("oscillating_drop.toml", ["dx=0.2/15"])
-    c = sim.case
-    e = c.phases[1].fill.ellipse
-    params = (c.surface_tension.sigma, float(np.sqrt(e.semi_axes[0] * e.semi_axes[1])), c.phases[1].rho0, c.phases[1].mu,
-              c.phases[0].rho0, c.phases[0].mu)
+    params = drop_parameters(sim.case)
     w0 = drop_frequency(params[0], params[1], params[2], params[4])
     fit = fit_damped_cosine(m["t"], m["deformation"], w0)
     ref = fit_damped_cosine(m["t"], drop_response(m["t"], *params), w0)

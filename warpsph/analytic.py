@@ -76,8 +76,7 @@ def _drop_system(s: complex, mode: int, radius: float, sigma: float, rho_in: flo
         rho, mu = (rho_in, mu_in) if inside else (rho_out, mu_out)
         f = fp = fpp = g = gp = gpp = 0.0
         if rotational:
-            q = np.sqrt(complex(s) * rho / mu)
-            q = q if q.real >= 0 else -q
+            q = np.sqrt(complex(s) * rho / mu)  # the principal root, Re q >= 0: I_n regular inside, K_n decaying outside
             z = q * r
             if inside:
                 g, gp = ive(n, z), q * 0.5 * (ive(n - 1, z) + ive(n + 1, z))
@@ -112,14 +111,26 @@ def drop_mode(sigma: float, radius: float, rho_in: float, mu_in: float, rho_out:
         d = np.linalg.det(m / np.abs(m).max(axis=0))
         return [d.real, d.imag]
 
-    v = fsolve(residual, [-0.01, 1.0], xtol=1e-13)
-    return complex(v[0], v[1]) * w0
+    v, _, ier, msg = fsolve(residual, [-0.01, 1.0], xtol=1e-13, full_output=True)
+    s_mode = complex(v[0], v[1]) * w0
+    if ier != 1 or abs(s_mode) < 0.05 * w0:  # s = 0 is a trivial root; very viscous drops (Oh ~ 0.5) end there
+        raise ValueError(f"drop_mode: no oscillating mode found near omega_n = {w0:.4g} rad/s ({' '.join(msg.split())}); "
+                         f"Oh = {mu_out / np.sqrt(rho_out * sigma * radius):.3g} may be past critical damping")
+    return s_mode
+
+
+TALBOT_MAX_NODES = 64
 
 
 def drop_response(t: np.ndarray, sigma: float, radius: float, rho_in: float, mu_in: float, rho_out: float, mu_out: float,
                   mode: int = 2, nodes: int = 32) -> np.ndarray:
-    """eta(t) / eta(0) of mode n of a viscous 2D drop released at rest from a small deformation (linear theory)."""
+    """eta(t) / eta(0) of mode n of a viscous 2D drop released at rest from a small deformation (linear theory).
+
+    The fixed Talbot contour with M nodes reaches the mode's pole at s ~ i omega only while omega t is below about
+    0.6 M: M = max(nodes, 2 omega_n t) per time; past M = TALBOT_MAX_NODES the rule's e^{2M/5} amplifies round-off
+    beyond 1e-4 and a ValueError says so (t <= 1.65 s for omega_n = 19.4 rad/s)."""
     args = (mode, radius, sigma, rho_in, mu_in, rho_out, mu_out)
+    w0 = drop_frequency(sigma, radius, rho_in, rho_out, mode)
     rhs = np.zeros(5, complex)
     rhs[4] = -1.0  # s eta_hat - eta(0) = u_r_hat, eta(0) = 1
 
@@ -131,12 +142,16 @@ def drop_response(t: np.ndarray, sigma: float, radius: float, rho_in: float, mu_
         if tt <= 0.0:
             out.append(1.0)
             continue
-        r = 2.0 * nodes / (5.0 * tt)
+        m = max(nodes, int(np.ceil(2.0 * w0 * tt)))
+        if m > TALBOT_MAX_NODES:
+            raise ValueError(f"drop_response: t = {tt:g} s is {w0 * tt:.3g} radians of the mode, past what the fixed Talbot "
+                             f"rule resolves in double precision ({TALBOT_MAX_NODES // 2} radians)")
+        r = 2.0 * m / (5.0 * tt)
         acc = 0.5 * (eta_hat(complex(r)) * np.exp(r * tt)).real
-        for k in range(1, nodes):
-            th = k * np.pi / nodes
+        for k in range(1, m):
+            th = k * np.pi / m
             cot = 1.0 / np.tan(th)
             sk = r * th * (cot + 1j)
             acc += (np.exp(tt * sk) * eta_hat(sk) * (1.0 + 1j * (th + (th * cot - 1.0) * cot))).real
-        out.append(r / nodes * acc)
+        out.append(r / m * acc)
     return np.array(out)

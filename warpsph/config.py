@@ -303,6 +303,8 @@ def _build(cls: type, data: Any, path: str) -> Any:
     for key, value in data.items():
         name = _KEY_ALIASES.get(key, key) if cls is Case else key
         dotted = f"{path}.{key}" if path else key
+        if cls is Fill and key == "union":
+            dotted = path  # a list of fills: its parts are fill[k], as the case file writes them
         if cls is Case and key == "provenance" and isinstance(value, dict):
             continue  # written by warpsph into resolved.toml; informational, ignored on load
         if name not in names or name == "source":
@@ -551,6 +553,8 @@ def _fill_from_raw(raw: Any, path: str) -> Any:
         return {"remaining": True}
     if isinstance(raw, str):
         _fail(path, f'unknown fill {raw!r}; use "remaining", a table (circle, ellipse, box, sine) or a list of tables')
+    if isinstance(raw, dict) and "union" in raw:
+        _fail(f"{path}.union", "unknown key; give a union of shapes as a list: fill = [{ circle = ... }, ...]")
     if isinstance(raw, list):
         if not raw:
             _fail(path, "an empty list of fills covers nothing")
@@ -697,8 +701,12 @@ def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) ->
                 else:
                     raise CaseError(f"{'.'.join(parts)}: no phase named {name!r}")
                 rest = parts[k + 2 :]
-                for sub in rest[:-1]:
+                for depth, sub in enumerate(rest[:-1]):
                     node = node.setdefault(sub, {})
+                    if not isinstance(node, dict):
+                        where = ".".join(parts[: k + 3 + depth])
+                        raise CaseError(f"{'.'.join(parts)}: {where} is {node!r}, not a table; override it whole "
+                                        f"(--set {where}=...)")
                 node[rest[-1]] = value
                 break
             nxt = node.setdefault(part, {})

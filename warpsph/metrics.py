@@ -145,7 +145,8 @@ def bubble(sim, f) -> dict[str, float]:
 def deformation(sim, f) -> dict[str, float]:
     """Shape of the bubble phase (``_light_phase``) from its second moments about its centroid:
     D = (I_xx - I_yy) / (I_xx + I_yy), I_xx = sum V (x - x_c)^2 (particle volumes); an ellipse of semi-axes a (x), b (y)
-    has D = (a^2 - b^2) / (a^2 + b^2), a circle 0. For one compact region (an oscillating drop)."""
+    has D = (a^2 - b^2) / (a^2 + b^2), a circle 0. For one compact region (an oscillating drop); positions are not
+    unwrapped, so a drop straddling a periodic edge gives a wrong value."""
     k = _light_phase(sim.case)
     sel = (f["tag"] == 0) & (f["phase"] == k)
     vol = sim.host_mass[sel] / sim.case.phases[k].rho0

@@ -126,3 +126,22 @@ def hysing_scores(m: dict[str, np.ndarray], case: int, t_end: float = 3.0) -> tu
         s.update(two_peaks(m["t"], m["v_c"]))
     scores = bubble_errors(s, HYSING_TC1 if case == 1 else HYSING_TC2)
     return s, scores | series_errors(m["t"], m["y_c"], m["v_c"], m["circularity"], case)
+
+
+def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
+    """(sigma, R, rho_in, mu_in, rho_out, mu_out) of an oscillating-drop case (cases/oscillating_drop.toml) for the theory of
+    warpsph.analytic: the drop is the last phase, filled by an ellipse or a circle (R the radius of its area), the
+    outer fluid the first."""
+    import math
+
+    drop, ambient = case.phases[-1], case.phases[0]
+    f = drop.fill
+    if f.ellipse is not None:
+        radius = math.sqrt(f.ellipse.semi_axes[0] * f.ellipse.semi_axes[1])
+    elif f.circle is not None:
+        radius = f.circle.radius
+    else:
+        raise ValueError("drop_parameters: the last phase's fill must be an ellipse or a circle")
+    if case.surface_tension is None:
+        raise ValueError("drop_parameters: the case has no surface tension")
+    return (case.surface_tension.sigma, radius, drop.rho0, case.phase_mu(drop), ambient.rho0, case.phase_mu(ambient))

@@ -210,6 +210,14 @@ class Simulation:
     def apply_relax_displacement(self) -> None:
         wp.launch(displace, dim=self.state.fluid_count, inputs=[self.dr_relax, self.params], outputs=[self.state.x], device=self.device)
 
+    def jitter(self, eps: float, seed: int) -> None:
+        """Move every fluid particle by eps * dx * U(-1, 1) in x and y (numpy's default_rng(seed)): the start of a
+        round-off ensemble member (benchmarks/tc1_ensemble.py, oscillating_drop.py). Call before the first step."""
+        nf = self.state.fluid_count
+        x = self.state.x.numpy()
+        x[:nf] += (eps * self.case.dx * np.random.default_rng(seed).uniform(-1.0, 1.0, (nf, 2))).astype(x.dtype)
+        self.state.x.assign(x)
+
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         s = self.state
         return {
