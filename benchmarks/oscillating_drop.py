@@ -28,30 +28,9 @@ import numpy as np  # noqa: E402
 
 from warpsph.analytic import drop_frequency, drop_mode, drop_response, fit_damped_cosine  # noqa: E402
 from warpsph.config import load_case  # noqa: E402
-from warpsph.io.run import RunWriter  # noqa: E402
+from warpsph.io.run import run_member  # noqa: E402
 from warpsph.plot import read_metrics  # noqa: E402
 from warpsph.reference import drop_parameters  # noqa: E402
-from warpsph.simulation import Simulation  # noqa: E402
-
-
-def run_one(case, out: Path, device: str, member: int = 0, eps: float = 1e-5) -> str:
-    """Run into out unless it holds a finished run; returns the done line (steps, wall time, device). A member k > 0
-    starts with the fluid particles jittered by eps * dx (Simulation.jitter, seed k), as in tc1_ensemble.py."""
-    done = out / "done"
-    if not done.exists():
-        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").iterdir())
-        writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
-        writer.check_folder()
-        sim = Simulation(case, device=device)
-        writer.device = sim.device
-        if member > 0 and not resume:
-            sim.jitter(eps, member)
-        writer.start(sim)
-        s = sim.run(writer=writer)
-        writer.finish(sim)
-        writer.close()
-        done.write_text(f"{s.steps} steps, {s.fluid_count} particles, {s.wall_s:.1f} s on {s.device}\n")
-    return done.read_text().strip()
 
 
 def main() -> int:
@@ -76,7 +55,7 @@ def main() -> int:
     for n in [int(k) for k in args.per_radius.split(",")]:
         case = load_case(args.case, [f"dx={radius / n!r}", "output.vtk=false", *args.set])
         folder = out / (f"r{n}" if args.member == 0 else f"r{n}_m{args.member}")
-        line = run_one(case, folder, args.device, args.member, args.eps)
+        line = run_member(case, folder, args.device, args.member, args.eps)
         m = read_metrics(folder)
         t, d = m["t"], m["deformation"]
         eta = drop_response(t, *params)

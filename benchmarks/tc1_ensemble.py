@@ -27,31 +27,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsph.config import CaseError, load_case  # noqa: E402
-from warpsph.io.run import OutputError, RunWriter  # noqa: E402
+from warpsph.io.run import OutputError, run_member  # noqa: E402
 from warpsph.plot import read_metrics  # noqa: E402
 from warpsph.reference import HYSING_TC1, bubble_errors, bubble_summary, hysing_scores  # noqa: E402
-from warpsph.simulation import Simulation  # noqa: E402
 
 KEYS = ("y_c_3", "v_max", "c_min")
-
-
-def run_member(case_path: Path, overrides: list[str], k: int, eps: float, out: Path, device: str) -> None:
-    done = out / "done"
-    if done.exists():
-        return
-    case = load_case(case_path, overrides)
-    resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").iterdir())
-    writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
-    writer.check_folder()
-    sim = Simulation(case, device=device)
-    writer.device = sim.device
-    if k > 0 and not resume:
-        sim.jitter(eps, k)
-    writer.start(sim)
-    summary = sim.run(writer=writer)
-    writer.finish(sim)
-    writer.close()
-    done.write_text(f"{summary.steps} steps, {summary.wall_s:.1f} s on {summary.device}\n")
 
 
 def member_errors(run: Path) -> tuple[dict, dict]:
@@ -89,7 +69,7 @@ def main() -> int:
             continue
         tk = time.time()
         try:
-            run_member(Path(args.case), overrides, k, args.eps, run, args.device)
+            run_member(load_case(Path(args.case), overrides), run, args.device, k, args.eps)
         except (CaseError, OutputError) as err:
             print(f"tc1_ensemble: error: {err}", file=sys.stderr)
             return 2

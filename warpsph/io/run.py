@@ -219,3 +219,28 @@ def _num(v: str):
         return float(v)
     except ValueError:
         return v
+
+
+def run_member(case: Case, out: Path, device: str, member: int = 0, eps: float = 1e-5) -> str:
+    """Run ``case`` into the folder ``out`` (no VTK) unless it holds a finished run, resuming from its newest checkpoint if it
+    has one; member k > 0 of a round-off ensemble starts with its fluid particles moved by eps * dx (Simulation.jitter,
+    seed k). Writes and returns the folder's "done" line: steps, fluid particles, wall time and device.
+    Used by benchmarks/tc1_ensemble.py and benchmarks/oscillating_drop.py."""
+    from ..simulation import Simulation
+
+    out = Path(out)
+    done = out / "done"
+    if not done.exists():
+        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").iterdir())
+        writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
+        writer.check_folder()
+        sim = Simulation(case, device=device)
+        writer.device = sim.device
+        if member > 0 and not resume:
+            sim.jitter(eps, member)
+        writer.start(sim)
+        summary = sim.run(writer=writer)
+        writer.finish(sim)
+        writer.close()
+        done.write_text(f"{summary.steps} steps, {summary.fluid_count} particles, {summary.wall_s:.1f} s on {summary.device}\n")
+    return done.read_text().strip()
