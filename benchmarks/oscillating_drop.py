@@ -8,7 +8,7 @@ omega_2 = sqrt(6 sigma / ((rho_in + rho_out) R^3)), the normal mode (drop_mode),
 A finished run folder is read, not rerun.
 
 Usage: python benchmarks/oscillating_drop.py --out out/drop [--per-radius 10,20] [--device cpu] [--set KEY=VALUE ...]
-                                            [--member K [--eps 1e-5]]
+                                            [--member K [--eps 1e-5]] [--plot out.png]
 A run folder with checkpoints but no "done" resumes from its newest checkpoint (so a device call that ran out of time can
 be continued by the next).
 """
@@ -43,9 +43,10 @@ def main() -> int:
     ap.add_argument("--member", type=int, default=0, help="round-off ensemble member: k > 0 jitters the start by --eps dx "
                     "(run folders r<N>_m<k>)")
     ap.add_argument("--eps", type=float, default=1e-5)
+    ap.add_argument("--plot", default=None, metavar="PNG", help="also draw D(t)/D(0) of every resolution over the theory")
     args = ap.parse_args()
     out = Path(args.out)
-    rows = []
+    rows, curves = [], []
     params = drop_parameters(load_case(args.case, args.set))
     sigma, radius, rho_in, _, rho_out, _ = params
     omega0 = drop_frequency(sigma, radius, rho_in, rho_out)
@@ -59,6 +60,7 @@ def main() -> int:
         m = read_metrics(folder)
         t, d = m["t"], m["deformation"]
         eta = drop_response(t, *params)
+        curves.append((n, t, d / d[0]))
         fit, ref = fit_damped_cosine(t, d, omega0), fit_damped_cosine(t, eta, omega0)
         rows.append({"per_radius": n, "member": args.member, "dx": case.dx, "omega_fit": fit["omega"], "gamma_fit": fit["gamma"],
                      "omega_theory": ref["omega"], "gamma_theory": ref["gamma"], "err_omega": fit["omega"] / ref["omega"] - 1.0,
@@ -73,7 +75,34 @@ def main() -> int:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    if args.plot:
+        plot_curves(curves, params, omega0, Path(args.plot))
     return 0
+
+
+def plot_curves(curves, params, omega0: float, path: Path) -> None:
+    """D(t)/D(0) of each resolution with the viscous theory's eta(t)/eta(0) and the inviscid cos(omega_2 t) (matplotlib)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_end = max(c[1][-1] for c in curves)
+    tt = np.linspace(0.0, t_end, 261)
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.plot(tt, np.cos(omega0 * tt), color="0.7", lw=1, ls="--", label="inviscid theory")
+    ax.plot(tt, drop_response(tt, *params), color="k", lw=2.2, label="viscous theory (warpsph.analytic)")
+    for n, t, q in curves:
+        ax.plot(t, q, lw=1.2, label=f"R/dx = {n}")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("D(t) / D(0)")
+    ax.set_title(f"Oscillating drop, mode 2: Oh = {params[3] / np.sqrt(params[2] * params[0] * params[1]):.3f}")
+    ax.legend(fontsize=8, ncol=2)
+    ax.grid(alpha=0.3)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    print(f"plot: {path}")
 
 
 if __name__ == "__main__":
