@@ -26,11 +26,11 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from warpsph.analytic import drop_frequency, drop_mode, drop_response, fit_damped_cosine  # noqa: E402
-from warpsph.config import load_case  # noqa: E402
-from warpsph.io.run import run_member  # noqa: E402
+from warpsph.analytic import drop_frequency, drop_mode, drop_response  # noqa: E402
+from warpsph.config import CaseError, load_case  # noqa: E402
+from warpsph.io.run import OutputError, run_member  # noqa: E402
 from warpsph.plot import read_metrics  # noqa: E402
-from warpsph.reference import drop_parameters  # noqa: E402
+from warpsph.reference import drop_parameters, drop_scores  # noqa: E402
 
 
 def main() -> int:
@@ -59,17 +59,12 @@ def main() -> int:
         line = run_member(case, folder, args.device, args.member, args.eps)
         m = read_metrics(folder)
         t, d = m["t"], m["deformation"]
-        eta = drop_response(t, *params)
         curves.append((n, t, d / d[0]))
-        fit, ref = fit_damped_cosine(t, d, omega0), fit_damped_cosine(t, eta, omega0)
-        rows.append({"per_radius": n, "member": args.member, "dx": case.dx, "omega_fit": fit["omega"], "gamma_fit": fit["gamma"],
-                     "omega_theory": ref["omega"], "gamma_theory": ref["gamma"], "err_omega": fit["omega"] / ref["omega"] - 1.0,
-                     "err_gamma": fit["gamma"] / ref["gamma"] - 1.0, "rms_shape": float(np.sqrt(np.mean((d / d[0] - eta) ** 2))),
-                     "D0": float(d[0]), "omega_inviscid": omega0, "amplitude": fit["amplitude"], "offset": fit["offset"],
-                     "rms_residual": fit["rms_residual"], "run": line, "date": datetime.date.today().isoformat()})
+        rows.append({"per_radius": n, "member": args.member, "dx": case.dx, **drop_scores(t, d, params), "run": line,
+                     "date": datetime.date.today().isoformat()})
         r = rows[-1]
         print(f"R/dx = {n:3d}  omega = {r['omega_fit']:.4f} ({100 * r['err_omega']:+.2f} %)  gamma = {r['gamma_fit']:.3f} 1/s "
-              f"({100 * r['err_gamma']:+.1f} %)  against the viscous theory's {ref['omega']:.4f}, {ref['gamma']:.3f}  "
+              f"({100 * r['err_gamma']:+.1f} %)  against the viscous theory's {r['omega_theory']:.4f}, {r['gamma_theory']:.3f}  "
               f"rms(D/D0 - eta) = {r['rms_shape']:.4f}  D(0) = {r['D0']:.4f}  [{line}]", flush=True)
     with open(out / ("oscillating_drop.csv" if args.member == 0 else f"oscillating_drop_m{args.member}.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -106,4 +101,8 @@ def plot_curves(curves, params, omega0: float, path: Path) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except (CaseError, OutputError, ValueError) as err:  # a bad case, run folder or drop: one line, no traceback
+        print(f"oscillating_drop: error: {err}", file=sys.stderr)
+        sys.exit(2)

@@ -54,12 +54,8 @@ def test_oscillating_drop_against_viscous_theory_dx_r15():
     to R/30 omega within 2.6 % and gamma within 14 % except R/20 (omega -11.4 %). Bounds: |omega error| <= 3 % (the spread of
     the finer runs) and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %, one without the
     viscous term leaves the mode undamped."""
-    from warpsph.analytic import drop_frequency, drop_response, fit_damped_cosine
-    from warpsph.reference import drop_parameters
+    from warpsph.reference import drop_parameters, drop_scores
 
     m, sim = _series("oscillating_drop.toml", ["dx=0.2/15"])
-    params = drop_parameters(sim.case)
-    w0 = drop_frequency(params[0], params[1], params[2], params[4])
-    fit = fit_damped_cosine(m["t"], m["deformation"], w0)
-    ref = fit_damped_cosine(m["t"], drop_response(m["t"], *params), w0)
-    assert abs(fit["omega"] / ref["omega"] - 1.0) <= 0.03 and 0.4 <= fit["gamma"] / ref["gamma"] <= 1.2, (fit, ref)
+    e = drop_scores(m["t"], m["deformation"], drop_parameters(sim.case))
+    assert abs(e["err_omega"]) <= 0.03 and 0.4 <= e["gamma_fit"] / e["gamma_theory"] <= 1.2, e

@@ -37,6 +37,13 @@ def couette_linf(sim, f) -> dict[str, float]:
     return {"couette_linf": float(err.max() / abs(v)), "couette_l2": float(np.sqrt(np.mean(err**2)) / abs(v))}
 
 
+def _light_phase_volumes(sim, f) -> tuple[int, np.ndarray, np.ndarray]:
+    """(k, mask, volumes): the bubble phase (``_light_phase``), its fluid particles in the frame f, their volumes m / rho0."""
+    k = _light_phase(sim.case)
+    sel = (f["tag"] == 0) & (f["phase"] == k)
+    return k, sel, sim.host_mass[sel] / sim.case.phases[k].rho0
+
+
 def _light_phase(case) -> int:
     """The phase the bubble metrics measure: the lightest; of equally light phases the last listed that a shape fills
     (not "remaining"), so a drop of the ambient's density is the drop."""
@@ -130,9 +137,7 @@ def bubble(sim, f) -> dict[str, float]:
     circularity: perimeter of the area-equivalent circle / perimeter of the bubble, both from the 0.5
     contour of the colour smoothed at CONTOUR_H_FACTOR * h (``colour_contour``, ``circularity_of``).
     """
-    k = _light_phase(sim.case)
-    sel = (f["tag"] == 0) & (f["phase"] == k)
-    vol = sim.host_mass[sel] / sim.case.phases[k].rho0
+    k, sel, vol = _light_phase_volumes(sim, f)
     area = float(vol.sum())
     yc = float(np.sum(vol * f["x"][sel, 1]) / area)
     vc = float(np.sum(vol * f["v"][sel, 1]) / area)
@@ -147,9 +152,7 @@ def deformation(sim, f) -> dict[str, float]:
     D = (I_xx - I_yy) / (I_xx + I_yy), I_xx = sum V (x - x_c)^2 (particle volumes); an ellipse of semi-axes a (x), b (y)
     has D = (a^2 - b^2) / (a^2 + b^2), a circle 0. For one compact region (an oscillating drop); positions are not
     unwrapped, so a drop straddling a periodic edge gives a wrong value."""
-    k = _light_phase(sim.case)
-    sel = (f["tag"] == 0) & (f["phase"] == k)
-    vol = sim.host_mass[sel] / sim.case.phases[k].rho0
+    _, sel, vol = _light_phase_volumes(sim, f)
     r = f["x"][sel] - np.sum(vol[:, None] * f["x"][sel], axis=0) / vol.sum()
     ixx, iyy = float(np.sum(vol * r[:, 0] ** 2)), float(np.sum(vol * r[:, 1] ** 2))
     return {"deformation": (ixx - iyy) / (ixx + iyy)}

@@ -132,12 +132,10 @@ def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
     """(sigma, R, rho_in, mu_in, rho_out, mu_out) of an oscillating-drop case (cases/oscillating_drop.toml) for the theory of
     warpsph.analytic: the drop is the last phase, filled by an ellipse or a circle (R the radius of its area), the
     outer fluid the first."""
-    import math
-
     drop, ambient = case.phases[-1], case.phases[0]
     f = drop.fill
     if f.ellipse is not None:
-        radius = math.sqrt(f.ellipse.semi_axes[0] * f.ellipse.semi_axes[1])
+        radius = float(np.sqrt(f.ellipse.semi_axes[0] * f.ellipse.semi_axes[1]))
     elif f.circle is not None:
         radius = f.circle.radius
     else:
@@ -145,3 +143,19 @@ def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
     if case.surface_tension is None:
         raise ValueError("drop_parameters: the case has no surface tension")
     return (case.surface_tension.sigma, radius, drop.rho0, case.phase_mu(drop), ambient.rho0, case.phase_mu(ambient))
+
+
+def drop_scores(t: np.ndarray, d: np.ndarray, params: tuple) -> dict[str, float]:
+    """A drop run's deformation D(t) against the linear viscous theory (warpsph.analytic.drop_response for params, the
+    tuple of ``drop_parameters``), both fitted with c + A exp(-gamma t) cos(omega t + phi) at the run's output times:
+    the fits, their relative errors, the rms of D/D(0) - eta/eta(0), D(0) and the inviscid omega_2."""
+    from .analytic import drop_frequency, drop_response, fit_damped_cosine
+
+    sigma, radius, rho_in, _, rho_out, _ = params
+    omega0 = drop_frequency(sigma, radius, rho_in, rho_out)
+    eta = drop_response(t, *params)
+    fit, ref = fit_damped_cosine(t, d, omega0), fit_damped_cosine(t, eta, omega0)
+    return {"omega_fit": fit["omega"], "gamma_fit": fit["gamma"], "omega_theory": ref["omega"], "gamma_theory": ref["gamma"],
+            "err_omega": fit["omega"] / ref["omega"] - 1.0, "err_gamma": fit["gamma"] / ref["gamma"] - 1.0,
+            "rms_shape": float(np.sqrt(np.mean((d / d[0] - eta) ** 2))), "D0": float(d[0]), "omega_inviscid": omega0,
+            "amplitude": fit["amplitude"], "offset": fit["offset"], "rms_residual": fit["rms_residual"]}
