@@ -167,20 +167,44 @@ def test_expression_limits(text, words):
 
 
 def test_resume_refuses_a_changed_start(tmp_path):
-    """A resume restores the checkpoint's particles, so resuming with another jitter, seed or initial velocity is refused
-    with one line naming the key (resolved.toml would otherwise record a start that never ran)."""
-    from warpsph.io.run import OutputError, RunWriter
+    """A resume restores the checkpoint's particles and rewrites resolved.toml, so resuming with another start (jitter, seed,
+    initial velocity), another dx, physics or scheme is refused with one line naming the key (resolved.toml would otherwise
+    record a run that never ran); the end time, the outputs and the PPE solver may change."""
+    from warpsph.io.run import OutputError, RunWriter, resolved_toml
 
     out = tmp_path / "run"
     out.mkdir()
     (out / "checkpoints").mkdir()
     (out / "checkpoints" / "ckpt_000001.npz").write_bytes(b"")
-    from warpsph.io.run import resolved_toml
-
     (out / "resolved.toml").write_text(resolved_toml(periodic_case(jitter=0.05, seed=1), "cpu"))
-    RunWriter(out, periodic_case(jitter=0.05, seed=1), "cpu", resume=True).check_folder()  # the same start: fine
-    for over, key in (({"jitter": 0.1, "seed": 1}, "jitter"), ({"jitter": 0.05, "seed": 2}, "seed"),
-                      ({"jitter": 0.05, "seed": 1, "phase": [{"name": "fluid", "rho0": 1.0, "velocity": ["1", "0"]}]},
-                       "phase[0].velocity")):
+    for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_precond": "jacobi"}}):
+        RunWriter(out, periodic_case(jitter=0.05, seed=1, **same), "cpu", resume=True).check_folder()  # fine
+    for over, key in (({"jitter": 0.1}, "jitter"), ({"seed": 2}, "seed"),
+                      ({"phase": [{"name": "fluid", "rho0": 1.0, "velocity": ["1", "0"]}]}, "phase[0].velocity"),
+                      ({"phase": [{"name": "fluid", "rho0": 2.0, "velocity": TG}]}, "phase[0].rho0"),
+                      ({"dx": 0.025}, "dx"), ({"solver": {"cfl": 0.1}}, "solver.cfl"),
+                      ({"shifting": {"enabled": False}}, "shifting.enabled")):
         with pytest.raises(OutputError, match=re.escape(f"--resume: {key} = ")):
-            RunWriter(out, periodic_case(**over), "cpu", resume=True).check_folder()
+            RunWriter(out, periodic_case(**{"jitter": 0.05, "seed": 1, **over}), "cpu", resume=True).check_folder()
+
+
+def test_resume_of_an_older_run_fills_its_missing_start_keys(tmp_path):
+    """A resolved.toml written before a key existed ran with its default: a missing jitter reads as 0 (so a resume with
+    jitter = 0.05 is refused), and other keys the old file lacks are not compared."""
+    import tomllib
+
+    import tomli_w
+
+    from warpsph.io.run import OutputError, RunWriter, resolved_toml
+
+    out = tmp_path / "run"
+    (out / "checkpoints").mkdir(parents=True)
+    (out / "checkpoints" / "ckpt_000001.npz").write_bytes(b"")
+    old = tomllib.loads(resolved_toml(periodic_case(), "cpu"))
+    for k in ("jitter", "seed"):
+        old.pop(k, None)
+    old["solver"].pop("density_relaxation")
+    (out / "resolved.toml").write_text(tomli_w.dumps(old))
+    RunWriter(out, periodic_case(solver={"density_relaxation": 0.01}), "cpu", resume=True).check_folder()
+    with pytest.raises(OutputError, match=re.escape("--resume: jitter = 0.05 differs from the run's 0.0")):
+        RunWriter(out, periodic_case(jitter=0.05), "cpu", resume=True).check_folder()

@@ -11,6 +11,7 @@ import io
 import logging
 import os
 import platform
+import re
 from datetime import datetime, timezone
 import subprocess
 import tomllib
@@ -86,6 +87,45 @@ def resolved_toml(case: Case, device: str) -> str:
     return header + tomli_w.dumps(d)
 
 
+_START_KEYS = ("jitter", "seed")
+_ABSENT = "absent"
+
+
+def _parent(key: str) -> str:
+    return key.rpartition(".")[0]
+
+
+def _tables(flat: dict) -> set:
+    """Every table that holds a key of a flattened case ("" is the top level)."""
+    out = {""}
+    for key in flat:
+        while key:
+            key = _parent(key)
+            out.add(key)
+    return out
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    """A resolved case as {dotted key: value}; the phase list as phase[k].key (tables in lists by position)."""
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flat(v, key + "."))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            for i, x in enumerate(v):
+                out.update(_flat(x, f"{key}[{i}]."))
+        else:
+            out[key] = v
+    return out
+
+
+def _resume_may_change(key: str) -> bool:
+    """Keys a resume may change: they decide when the run stops, what it writes and how the PPE is solved, not what it solves."""
+    return (key in ("name", "t_end", "solver.dt_min", "solver.void_stop") or key.startswith(("output.", "provenance."))
+            or key.startswith("solver.ppe_"))
+
+
 class RunWriter:
     def __init__(self, out: str | Path, case: Case, device: str, resume: bool = False, overwrite: bool = False,
                  vtk: bool | None = None, log_file: bool = True):
@@ -115,8 +155,9 @@ class RunWriter:
             raise OutputError(f"--out {self.out}: folder is not empty; pass --resume to continue or --overwrite to replace")
 
     def _check_same_start(self) -> None:
-        """A resume restores the checkpoint's particles, so a changed start (jitter, seed, a phase's velocity) would be
-        written into resolved.toml without having been run: refuse it, naming the key."""
+        """A resume restores the checkpoint's particles and rewrites resolved.toml, so a changed scene or scheme would be
+        recorded as if the whole run had used it: refuse any change but the end time, the outputs, how the PPE is solved
+        (``solver.ppe_*``) and the stop guards (``solver.dt_min``, ``solver.void_stop``), naming the key."""
         old_file = self.out / "resolved.toml"
         if not old_file.is_file():
             return
@@ -124,14 +165,21 @@ class RunWriter:
             old = tomllib.loads(old_file.read_text())
         except (tomllib.TOMLDecodeError, UnicodeDecodeError):
             return
-        new, default = case_to_dict(self.case), case_to_dict(Case())  # a key absent from the old file had its default
-        pairs = [(k, old.get(k, default[k]), new[k]) for k in ("jitter", "seed")]
-        for k, (po, pn) in enumerate(zip(old.get("phase", []), new["phase"])):
-            pairs.append((f"phase[{k}].velocity", po.get("velocity", default["phase"][0]["velocity"]), pn["velocity"]))
-        for key, a, b in pairs:
+        new, old, default = _flat(case_to_dict(self.case)), _flat(old), _flat(case_to_dict(Case()))
+        for key in sorted(set(old) | set(new)):
+            if _resume_may_change(key):
+                continue
+            a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
+            if a is _ABSENT and _parent(key) in _tables(old):  # a key newer than the run: it ran with the default then
+                if not (key in _START_KEYS or key.endswith("].velocity")):
+                    continue  # (what an older code did for other new keys cannot be told from its file)
+                a = default.get(re.sub(r"^phase\[\d+\]", "phase[0]", key), b)
+            elif b is _ABSENT and _parent(key) in _tables(new):
+                continue  # a key this code no longer has
             if a != b:
-                raise OutputError(f"--resume: {key} = {b!r} differs from the run's {a!r} (resolved.toml); the start of a run "
-                                  "cannot change when it resumes")
+                raise OutputError(f"--resume: {key} = {b!r} differs from the run's {a!r} (resolved.toml); a resumed run "
+                                  "cannot change its scene or scheme (only t_end, output.*, solver.ppe_*, solver.dt_min, "
+                                  "solver.void_stop)")
 
     def start(self, sim) -> None:
         self.check_folder()
