@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from warpsph.config import load_case
-from warpsph.simulation import Simulation
+from warpsph.simulation import Simulation, SimulationError
 from warpsph.timestep import effective_nu_max
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -151,13 +151,11 @@ def test_static_bubble_near_the_floor_does_not_drift():
 
 
 def _taylor_green(jitter: float, t: float = 0.25):
-    """The Taylor-Green vortex at 50 across (dx = 0.02, default step 0.005 s): the velocity error L1 / U(t) at t, with
-    the order check of every output time (Simulation.run's) every 0.05 s."""
+    """The Taylor-Green vortex at 50 across (dx = 0.02, default step 0.005 s): the velocity error L1 / U(t) at t (the
+    clustering and void checks run every step, in advance_to)."""
     case = load_case(CASES / "taylor_green.toml", [f"jitter={jitter}", f"t_end={t}"])
     sim = Simulation(case, "cpu")
-    for k in range(1, int(round(t / 0.05)) + 1):
-        sim.advance_to(0.05 * k)
-        sim.check_order()
+    sim.advance_to(t)
     m = sim.metrics()
     return m["velocity_l1"] / m["exact_speed_max"]
 
@@ -165,17 +163,18 @@ def _taylor_green(jitter: float, t: float = 0.25):
 def test_taylor_green_lattice_start_clusters_loudly(caplog):
     """From the perfect lattice the vortices' hyperbolic points squeeze lattice rows together at a uniform strain, which
     Xu's shift does not see (its sum vanishes on any evenly strained lattice); at the default step a pair of particles met
-    at t = 0.2 s (closest pair 0.001 dx) and the velocity error jumped to 29 % of U and stayed above 10 % to t = 2 s
-    (docs/validation.md section 8). The failure must stay loud: a clustering warning. Started 5 % of dx off the lattice
-    (the case's jitter) the run has no warning and an error of 0.6 % at that time."""
+    at t = 0.2 s (closest pair 0.003 dx at step 40) and, checked at output times only, the run went on with a velocity error
+    of 29 % of U, above 10 % to t = 2 s (docs/validation.md section 8). Checked every step, the number density there falls
+    below solver.void_stop (0.33 at step 41) and the run stops, after the clustering warning. Started 5 % of dx off the
+    lattice (the case's jitter) the run has no warning and an error of 0.6 % at t = 0.25 s."""
     import logging
 
     with caplog.at_level(logging.WARNING, logger="warpsph"):
-        e_lattice = _taylor_green(0.0)
+        with pytest.raises(SimulationError, match="a void has opened"):
+            _taylor_green(0.0)
     assert any("particles are clustering" in r.message for r in caplog.records)
-    assert e_lattice > 0.1
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="warpsph"):
         e_jitter = _taylor_green(0.05)
-    assert not any("clustering" in r.message for r in caplog.records)
+    assert not any("clustering" in r.message or "void" in r.message for r in caplog.records)
     assert e_jitter < 0.02

@@ -96,7 +96,7 @@ def predict_positions(sim) -> None:
 def update_density(sim) -> None:
     s, nl = sim.state, sim.neighbors
     wp.launch(compute_density, dim=s.fluid_count, inputs=[s.x, s.m, nl.start, nl.nbr, sim.params],
-              outputs=[sim.theta, s.rho], device=sim.device)
+              outputs=[sim.theta, s.rho, sim.r2_closest], device=sim.device)
 
 
 def predict_velocities(sim) -> None:

@@ -84,6 +84,7 @@ class Simulation:
         n = self.state.particle_count
         self.phase_mu = wp.array(np.array([case.phase_mu(ph) for ph in case.phases], np.float32), dtype=float, device=dev)
         self.theta = wp.zeros(n, dtype=float, device=dev)
+        self.r2_closest = wp.zeros(n, dtype=float, device=dev)  # squared distance to the closest fluid neighbour [m^2]
         self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)
         self.v_star = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.v_new = wp.zeros(nf, dtype=wp.vec2, device=dev)
@@ -310,34 +311,42 @@ class Simulation:
             self.steps += 1
             self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
             self.last_report = rep
-            self.u_max, flag, where = self.stepper.check(self.state, self.params)
-            if flag:
-                xw = self.state.x.numpy()[where]
-                what = "a non-finite velocity, pressure or position" if flag == BAD_NONFINITE else "a particle outside the fluid box (through a wall)"
-                raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: {what} at particle {where}, x = ({xw[0]:.4g}, {xw[1]:.4g}) m")
+            health = self.stepper.check(self.state, self.params, self.theta, self.r2_closest)
+            self.u_max = health.u_max
+            if health.flag:
+                xw = self.state.x.numpy()[health.where]
+                what = ("a non-finite velocity, pressure or position" if health.flag == BAD_NONFINITE
+                        else "a particle outside the fluid box (through a wall)")
+                raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: {what} at particle {health.where}, "
+                                      f"x = ({xw[0]:.4g}, {xw[1]:.4g}) m")
             if not rep.ppe_converged:
                 raise SimulationError(
                     f"step {self.steps}, t = {self.t:.6g} s: the PPE did not reach solver.ppe_tol = {self.case.solver.ppe_tol:g} "
                     f"in {rep.ppe_iterations} iterations (residual {rep.ppe_residual:.3g})")
+            self.check_order(health.closest_pair)  # every step: a collision that heals before the next output is still seen
+            self.check_voids(health.density_min)
             if on_step is not None:
                 on_step(self, rep)
 
-    def check_order(self) -> float:
+    def check_order(self, q: float | None = None) -> float:
         """Closest fluid pair / dx; warns (once, then each time it halves) below ORDER_WARN.
 
         Without shifting the projection method clusters particles along streamlines until voids open
         and the time step collapses (Rayleigh-Taylor at dx = 0.01: closest pair 0.17 dx at t* = 2, the run
         stopped at t* = 4.87; docs/stability.md section 1). The warning comes long before the stop.
+        The run checks every step with q, the closest pair its density pass saw (at r*, pairs within the kernel's
+        support); without q it is computed here at the current positions.
         """
-        q = metrics_mod.closest_pair(self.state.x.numpy()[: self.state.fluid_count]) / self.case.dx
+        if q is None:
+            q = metrics_mod.closest_pair(self.state.x.numpy()[: self.state.fluid_count]) / self.case.dx
         if q < ORDER_WARN and q < 0.5 * self._order_warned:
             self._order_warned = q
             hint = "particle shifting is off (shifting.enabled)" if self.shifting is None else "consider a smaller time step"
-            log.warning("t = %.4g s: particles are clustering (closest pair %.3g dx); results degrade and the time step "
-                        "may collapse: %s; docs/stability.md section 1", self.t, q, hint)
+            log.warning("t = %.4g s (step %d): particles are clustering (closest pair %.3g dx); results degrade and the time "
+                        "step may collapse: %s; docs/stability.md section 1", self.t, self.steps, q, hint)
         return q
 
-    def check_voids(self) -> float:
+    def check_voids(self, q: float | None = None) -> float:
         """Smallest fluid number density over the lattice's, Theta_a * cell (1 on the start lattice); warns below
         VOID_WARN (then each time it falls another 0.1) and stops the run below solver.void_stop.
 
@@ -346,12 +355,15 @@ class Simulation:
         see an emptied kernel support. Particle shifting too weak for the flow opens voids:
         Hysing TC1 with shifting.coefficient = 0.02 rose 1.8 % too fast at dx = 1/80 (minimum 0.58) and at 1/160 a
         cavity opened at the bubble's rear (0.31 at t = 1.85 s); without shifting, 0.48 at 1/40 (docs/stability.md section 6).
+        The run checks every step with q, the minimum its check kernel reduced; the place is looked up only to report it.
         """
+        stop = self.case.solver.void_stop
+        if q is not None and q >= stop and (q >= VOID_WARN or q > self._void_warned - 0.1):  # nothing new (no read-back)
+            return q
         nf = self.state.fluid_count
         q_all = self.theta.numpy()[:nf] * self.params.wall_volume
         i = int(np.argmin(q_all))
         q = float(q_all[i])
-        stop = self.case.solver.void_stop
         if q >= stop and (q >= VOID_WARN or q > self._void_warned - 0.1):  # nothing new to report
             return q
         x = self.state.x.numpy()[i]
@@ -359,10 +371,11 @@ class Simulation:
                 else f"particle shifting may be too weak for this flow (shifting.coefficient = {self.shifting.coefficient:g})")
         where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.2f} of the lattice's"
         if q < stop:
-            raise SimulationError(f"t = {self.t:.6g} s: a void has opened {where} (below solver.void_stop = "
+            raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: a void has opened {where} (below solver.void_stop = "
                                   f"{stop:g}); {hint}; docs/stability.md section 6")
         self._void_warned = q
-        log.warning("t = %.4g s: a void is opening %s; results degrade: %s; docs/stability.md section 6", self.t, where, hint)
+        log.warning("t = %.4g s (step %d): a void is opening %s; results degrade: %s; docs/stability.md section 6", self.t,
+                    self.steps, where, hint)
         return q
 
     def metrics(self) -> dict[str, float]:
@@ -380,9 +393,7 @@ class Simulation:
             target = min(k * every, self.case.t_end)
             if target <= self.t:
                 continue
-            self.advance_to(target, on_step=progress)
-            self.check_order()
-            self.check_voids()
+            self.advance_to(target, on_step=progress)  # checks clustering and voids every step
             if writer is not None:
                 writer.output(self)
         wall = time.perf_counter() - t0

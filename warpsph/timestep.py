@@ -10,6 +10,7 @@ two phases' rest densities.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import warp as wp
 
@@ -21,11 +22,21 @@ BAD_OUTSIDE = wp.constant(2)
 
 
 @wp.kernel
+def reset_stats(stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32)):
+    stats[0] = 0.0
+    stats[1] = 1.0e30
+    stats[2] = 1.0e30
+    flag[0] = 0
+
+
+@wp.kernel
 def reduce_speed_and_check(
-    x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), p: wp.array(dtype=float), prm: SphParams,
-    out_v2: wp.array(dtype=float), flag: wp.array(dtype=wp.int32), where: wp.array(dtype=wp.int32),
+    x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), p: wp.array(dtype=float), theta: wp.array(dtype=float),
+    r2_closest: wp.array(dtype=float), prm: SphParams,
+    stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32), where: wp.array(dtype=wp.int32),
 ):
-    """max |v|^2 over fluid particles; flag non-finite fields and particles outside the fluid box."""
+    """stats = (max |v|^2, min Theta, min closest-pair distance^2) over fluid particles; flag non-finite fields and particles
+    outside the fluid box."""
     i = wp.tid()
     vi = v[i]
     xi = x[i]
@@ -34,7 +45,9 @@ def reduce_speed_and_check(
     if not (wp.isfinite(v2) and wp.isfinite(p[i]) and wp.isfinite(xi[0]) and wp.isfinite(xi[1])):
         bad = BAD_NONFINITE
     else:
-        wp.atomic_max(out_v2, 0, v2)
+        wp.atomic_max(stats, 0, v2)
+        wp.atomic_min(stats, 1, theta[i])
+        wp.atomic_min(stats, 2, r2_closest[i])
         tol = 0.5 * prm.dx  # a particle this deep in a wall layer has gone through it
         if prm.periodic_x == 0 and (xi[0] < prm.lower[0] - tol or xi[0] > prm.upper[0] + tol):
             bad = BAD_OUTSIDE
@@ -43,6 +56,19 @@ def reduce_speed_and_check(
     if bad != 0:
         wp.atomic_max(flag, 0, bad)
         where[0] = i
+
+
+@dataclass
+class Health:
+    """One step's check (TimeStepper.check): the fastest fluid speed, the smallest number density over the lattice's
+    (Theta_a x cell; 1 on the start lattice) and the closest fluid pair over dx (both as the step's density pass saw them,
+    at r*), and a flag with a bad particle's index."""
+
+    u_max: float
+    density_min: float
+    closest_pair: float
+    flag: int
+    where: int
 
 
 def effective_nu_max(case: Case) -> float:
@@ -76,9 +102,10 @@ class TimeStepper:
         self.fluid_count = fluid_count
         walls = [case.wall(side) for side in ("bottom", "top", "left", "right")]
         self.wall_speed = max([math.hypot(*w.velocity) for w in walls if w is not None] + [0.0])
-        self.v2 = wp.zeros(1, dtype=float, device=device)
-        self.flag = wp.zeros(1, dtype=wp.int32, device=device)
-        self.where = wp.zeros(1, dtype=wp.int32, device=device)
+        self.stats = wp.zeros(3, dtype=float, device=device)
+        self.flagwhere = wp.zeros(2, dtype=wp.int32, device=device)  # the flag, and the index of a bad particle
+        self.flag = self.flagwhere[0:1]
+        self.where = self.flagwhere[1:2]
 
     @staticmethod
     def _fixed_limits(case: Case, s: Solver) -> dict[str, float]:
@@ -99,14 +126,15 @@ class TimeStepper:
             fixed["dt_max"] = s.dt_max
         return fixed
 
-    def check(self, state, prm: SphParams) -> tuple[float, int, int]:
-        """(u_max [m/s], flag, particle index of a bad particle) in one host read-back."""
-        self.v2.zero_()
-        self.flag.zero_()
-        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, prm],
-                  outputs=[self.v2, self.flag, self.where], device=self.device)
-        v2 = float(self.v2.numpy()[0])
-        return math.sqrt(max(v2, 0.0)), int(self.flag.numpy()[0]), int(self.where.numpy()[0])
+    def check(self, state, prm: SphParams, theta, r2_closest) -> Health:
+        """The step's health in one launch and two host read-backs."""
+        wp.launch(reset_stats, dim=1, inputs=[], outputs=[self.stats, self.flag], device=self.device)
+        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, prm],
+                  outputs=[self.stats, self.flag, self.where], device=self.device)
+        st = self.stats.numpy()
+        fw = self.flagwhere.numpy()
+        return Health(math.sqrt(max(float(st[0]), 0.0)), float(st[1]) * prm.wall_volume, math.sqrt(float(st[2])) / prm.dx,
+                      int(fw[0]), int(fw[1]))
 
     def limits(self, u_max: float) -> dict[str, float]:
         return self._with_cfl(self.fixed, self.case.solver.cfl, u_max)
