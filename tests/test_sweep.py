@@ -56,3 +56,17 @@ def test_sweep_bad_grid(tmp_path):
                         "--grid", "dx=-1,0.05"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 2 and "dx" in r.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_headline_errors_of_an_exact_field(tmp_path):
+    """A case with exact_velocity gets velocity_linf_rel and velocity_l1_rel: the last row's errors over the exact field's
+    largest speed then (not the run's largest)."""
+    from warpsph.config import load_case
+    from warpsph.io.run import resolved_toml
+    from warpsph.sweep import headline_errors
+
+    (tmp_path / "resolved.toml").write_text(resolved_toml(load_case(ROOT / "cases" / "poiseuille.toml"), "cpu"))
+    (tmp_path / "metrics.csv").write_text("t,step,velocity_l1,velocity_linf,exact_speed_max\n"
+                                          "0.0,0,0.0,0.0,4.0\n0.1,10,0.01,0.04,2.0\n")
+    e = headline_errors(tmp_path)
+    assert e["velocity_linf_rel"] == pytest.approx(0.02) and e["velocity_l1_rel"] == pytest.approx(0.005)

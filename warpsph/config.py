@@ -182,6 +182,10 @@ class Solver:
     # "compatible" (docs/method.md, "Compatible divergence": pair vectors corrected by a graph-Laplacian solve so that the
     # divergence's volume sum is a wall term; one more solve per step, on solver.ppe_backend)
     divergence: str = "difference"
+    # carry the rounding errors of the velocity and position updates in a second float32 per component (TwoSum; docs/method.md,
+    # "Compensated updates"): float32 loses up to half an ulp of u per step, and where the increments hardly change from step to
+    # step (a flow near steady) the losses add up, ~3e-8 u per step (Poiseuille start-up at 11,520 steps: 0.04 % of u)
+    compensated: bool = False
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed

@@ -25,7 +25,7 @@ import warp as wp
 
 from .density import compute_density
 from .ppe.solve import csr_from_system
-from .projection import advance_position, correct_velocity, predict_position, wrap_positions
+from .projection import advance_position, advance_position_compensated, correct_velocity, predict_position, wrap_positions
 from .viscosity import compute_velocity_gradient, predict_velocity
 
 
@@ -109,8 +109,9 @@ def predict_velocities(sim) -> None:
         dim=s.fluid_count,
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
                 nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
-                int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v],
-        outputs=[sim.v_star],
+                int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v, int(sim.compensated),
+                sim.v_lo],
+        outputs=[sim.v_star, sim.v_star_err],
         device=sim.device,
     )
 
@@ -143,14 +144,19 @@ def correct_velocities(sim, keep: float = 0.0) -> None:
     wp.launch(
         correct_velocity,
         dim=s.fluid_count,
-        inputs=[s.x, sim.v_star, s.v, float(keep), s.p, sim.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, sim.params, sim.dt_array],
-        outputs=[sim.v_new],
+        inputs=[s.x, sim.v_star, s.v, float(keep), s.p, sim.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, sim.params,
+                sim.dt_array, int(sim.compensated), sim.v_star_err],
+        outputs=[sim.v_new, sim.v_new_err],
         device=sim.device,
     )
 
 
 def advance_positions(sim) -> None:
     s = sim.state
+    if sim.compensated:
+        wp.launch(advance_position_compensated, dim=s.fluid_count, inputs=[sim.x_old, s.v, sim.v_new, sim.v_new_err, sim.params,
+                  sim.dt_array], outputs=[s.x, s.v, sim.x_lo, sim.v_lo], device=sim.device)
+        return
     wp.launch(advance_position, dim=s.fluid_count, inputs=[sim.x_old, s.v, sim.v_new, sim.params, sim.dt_array],
               outputs=[s.x, s.v], device=sim.device)
 

@@ -15,7 +15,7 @@ Position (Eq. 17): r^{n+1} = r^n + dt (u^{n+1} + u^n) / 2, then wrapped into per
 import warp as wp
 
 from .boundaries import wall_pressure_jump
-from .kernels import grad_w_quintic
+from .kernels import grad_w_quintic, two_sum_err
 from .neighbors import pair_vector
 from .state import TAG_FLUID, SphParams
 
@@ -43,7 +43,10 @@ def correct_velocity(
     nbr: wp.array(dtype=wp.int32),
     prm: SphParams,
     dt: wp.array(dtype=float),
+    compensate: int,
+    v_star_err: wp.array(dtype=wp.vec2),
     v_new: wp.array(dtype=wp.vec2),
+    v_new_err: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
     xi = x[i]
@@ -62,6 +65,8 @@ def correct_velocity(
                 jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_old[i], keep, v_wall[j], prm.gravity, dt[0])
                 g += (prm.wall_volume / rho_i * jump) * gw
     v_new[i] = ui - dt[0] * g
+    if compensate != 0:  # solver.compensated: the errors of both updates and the carried low part, together
+        v_new_err[i] = two_sum_err(ui, -(dt[0] * g), ui - dt[0] * g) + v_star_err[i]
 
 
 @wp.kernel
@@ -157,6 +162,34 @@ def advance_position(
     i = wp.tid()
     x[i] = wrap_periodic(x_old[i] + 0.5 * dt[0] * (v_new[i] + v_old[i]), prm)
     v[i] = v_new[i]
+
+
+@wp.kernel
+def advance_position_compensated(
+    x_old: wp.array(dtype=wp.vec2),
+    v_old: wp.array(dtype=wp.vec2),
+    v_new: wp.array(dtype=wp.vec2),
+    v_new_err: wp.array(dtype=wp.vec2),
+    prm: SphParams,
+    dt: wp.array(dtype=float),
+    x: wp.array(dtype=wp.vec2),
+    v: wp.array(dtype=wp.vec2),
+    x_lo: wp.array(dtype=wp.vec2),
+    v_lo: wp.array(dtype=wp.vec2),
+):
+    """advance_position with solver.compensated: u^{n+1} = v + v_lo and r^{n+1} = x + x_lo as float32 pairs, the low part the
+    rounding errors carried from step to step (TwoSum), so they do not add up over many steps. The kernels read v and x."""
+    i = wp.tid()
+    e = v_new_err[i]
+    hi = v_new[i] + e
+    v_lo[i] = two_sum_err(v_new[i], e, hi)
+    v[i] = hi
+    inc = 0.5 * dt[0] * (hi + v_old[i])
+    s = x_old[i] + inc
+    ex = two_sum_err(x_old[i], inc, s) + x_lo[i]
+    xh = s + ex
+    x_lo[i] = two_sum_err(s, ex, xh)
+    x[i] = wrap_periodic(xh, prm)
 
 
 @wp.kernel

@@ -85,6 +85,11 @@ class Simulation:
         self.phase_mu = wp.array(np.array([case.phase_mu(ph) for ph in case.phases], np.float32), dtype=float, device=dev)
         self.theta = wp.zeros(n, dtype=float, device=dev)
         self.r2_closest = wp.zeros(n, dtype=float, device=dev)  # squared distance to the closest fluid neighbour [m^2]
+        # solver.compensated: the low float32 parts of u and r (u = v + v_lo, r = x + x_lo) and the two velocity updates'
+        # rounding errors (integrator.advance_positions); length 1 when off (the kernels do not touch them)
+        self.compensated = case.solver.compensated
+        nc = nf if self.compensated else 1
+        self.v_lo, self.x_lo, self.v_star_err, self.v_new_err = (wp.zeros(nc, dtype=wp.vec2, device=dev) for _ in range(4))
         self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)
         self.v_star = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.v_new = wp.zeros(nf, dtype=wp.vec2, device=dev)
@@ -227,6 +232,7 @@ class Simulation:
             "x": s.x.numpy(), "v": s.v.numpy(), "p": s.p.numpy(), "rho": s.rho.numpy(),
             "p_host": self.device_ppe.p.numpy() if self.device_ppe is not None else self.p_host, "t": np.float64(self.t), "steps": np.int64(self.steps),
             "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count),
+            **({"x_lo": self.x_lo.numpy(), "v_lo": self.v_lo.numpy()} if self.compensated else {}),
         }
 
     def restore_checkpoint(self, data) -> None:
@@ -243,6 +249,9 @@ class Simulation:
         self.t = float(data["t"])
         self.steps = int(data["steps"])
         self.u_max = float(data["u_max"])
+        if self.compensated and "v_lo" in data:
+            self.x_lo.assign(data["x_lo"])
+            self.v_lo.assign(data["v_lo"])
         self.pressure_solver.reset()
         if self.relax_solver is not None:
             self.relax_solver.reset()

@@ -107,6 +107,11 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
     out: dict[str, float] = {}
     if "couette_linf" in m:
         out["couette_linf"] = float(m["couette_linf"][-1])
+    if "velocity_linf" in m:  # a case with exact_velocity: the errors at t_end over the exact field's largest speed then
+        u = float(m["exact_speed_max"][-1])
+        if u > 0:
+            out["velocity_linf_rel"] = float(m["velocity_linf"][-1]) / u
+            out["velocity_l1_rel"] = float(m["velocity_l1"][-1]) / u
     if "y_c" in m:
         s, scores = hysing_scores(m, hysing_case_of(res), t_end=min(3.0, float(m["t"][-1])))
         out.update({k: abs(v) if k.startswith("err_") else v for k, v in scores.items()})
@@ -233,7 +238,8 @@ def plot_sweep(sweep_dir: Path) -> list[Path]:
         from .plot import PlotError
 
         raise PlotError(f"{sweep_dir}: sweep.csv has no finished point")
-    err_keys = [k for k in ("couette_linf", "err_y_c_3", "err_v_max", "err_c_min") if rows[0].get(k) not in (None, "")]
+    err_keys = [k for k in ("couette_linf", "velocity_linf_rel", "velocity_l1_rel", "err_y_c_3", "err_v_max", "err_c_min")
+                if rows[0].get(k) not in (None, "")]
     if not err_keys:
         err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
     out = []

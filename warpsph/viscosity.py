@@ -27,7 +27,7 @@ Morris' extrapolated velocity (boundaries.py).
 import warp as wp
 
 from .boundaries import wall_relative_velocity
-from .kernels import grad_w_quintic
+from .kernels import grad_w_quintic, two_sum_err
 from .neighbors import pair_vector
 from .state import TAG_FLUID, SphParams
 
@@ -90,7 +90,10 @@ def predict_velocity(
     arithmetic: int,
     transpose: int,
     grad_v: wp.array(dtype=wp.mat22),
+    compensate: int,
+    v_lo: wp.array(dtype=wp.vec2),
     v_star: wp.array(dtype=wp.vec2),
+    v_star_err: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
     xi = x[i]
@@ -125,4 +128,7 @@ def predict_velocity(
                 acc += (8.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
             else:
                 acc += (coef * wp.dot(r, gw) / (rr * rr + prm.eta2)) * vab
-    v_star[i] = vi + dt[0] * (prm.gravity + acc + accel_extra[i])
+    d = dt[0] * (prm.gravity + acc + accel_extra[i])
+    v_star[i] = vi + d
+    if compensate != 0:  # solver.compensated: what the sum lost, and the velocity's carried low part
+        v_star_err[i] = two_sum_err(vi, d, vi + d) + v_lo[i]

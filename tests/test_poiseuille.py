@@ -1,0 +1,99 @@
+"""Start-up plane Poiseuille flow (cases/poiseuille.toml; Morris, Fox & Zhu 1997) against its exact series.
+
+The case writes the series out as its exact_velocity; the first test checks that text against the reference table
+(shared/reference/README.md section 3.2, `poiseuille_startup_exact_nondim.csv`, six decimals of u / u_max). Thresholds of
+the runs come from docs/validation.md section 9: L-inf |u - u_exact| / U(t_end) at t_end = 0.225 s (U: the exact field's
+largest speed then) measured 0.068 % at 20 across and falling with dx; the fast test allows 0.15 %, which a viscosity
+1 % off (0.72 %) fails.
+"""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from warpsph.config import load_case, velocity_expressions
+from warpsph.simulation import Simulation
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = ROOT / "cases" / "poiseuille.toml"
+TABLE = ROOT.parent / "shared" / "reference" / "poiseuille_startup_exact_nondim.csv"
+
+
+def test_exact_field_matches_the_reference_table():
+    """The case's exact_velocity (u_max = F L^2 / (8 nu) = 2.5e-5 m/s, L = 1e-3 m, tau = t) reproduces the tabulated
+    u / u_max at every tabulated tau and eta to the table's rounding."""
+    if not TABLE.is_file():
+        pytest.skip(f"reference table not found: {TABLE}")
+    case = load_case(CASE)
+    ux, uy = velocity_expressions("exact_velocity", case.exact_velocity, ("x", "y", "t"))
+    with open(TABLE) as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    head, data = rows[0], np.array(rows[1:], dtype=float)
+    eta = data[:, 0]
+    checked = 0
+    for k, name in enumerate(head[1:], start=1):
+        if "steady" in name:
+            continue
+        tau = float(name.split("tau")[1].split("_")[0])
+        u = ux(x=np.zeros_like(eta), y=eta * 1e-3, t=np.full_like(eta, tau)) / 2.5e-5
+        assert np.abs(u - data[:, k]).max() < 1e-6, name
+        assert np.all(uy(x=eta, y=eta, t=tau) == 0.0)
+        checked += 1
+    assert checked >= 5
+
+
+def poiseuille_error(dx: float, device: str = "cpu") -> float:
+    """L-inf |u - u_exact| over the exact field's largest speed at t_end."""
+    case = load_case(CASE, [f"dx={dx!r}"])
+    sim = Simulation(case, device)
+    sim.advance_to(case.t_end)
+    m = sim.metrics()
+    return m["velocity_linf"] / m["exact_speed_max"]
+
+
+def test_poiseuille_coarse(device):
+    """20 particles across: L-inf / U(t_end) below 0.15 % (measured 0.068 %)."""
+    assert poiseuille_error(5e-5, device) < 0.0015
+
+
+def _row_gaps(sim) -> float:
+    """Largest |gap - dx| / dx between neighbours in a row of the (periodic) channel."""
+    f = sim.fields()
+    fl = f["tag"] == 0
+    x, y = f["x"][fl, 0].astype(np.float64), f["x"][fl, 1]
+    dx, width = sim.case.dx, sim.case.domain.upper[0] - sim.case.domain.lower[0]
+    row = np.round(y / dx - 0.5).astype(int)
+    worst = 0.0
+    for j in np.unique(row):
+        s = np.sort(x[row == j])
+        worst = max(worst, float(np.abs(np.diff(np.r_[s, s[0] + width]) - dx).max() / dx))
+    return worst
+
+
+def test_compensated_updates_keep_the_rows_even():
+    """solver.compensated carries the rounding errors of the position update: after 1,440 steps at 20 across (a quarter
+    of the default step) the rows of the parallel flow stay evenly spaced to 4.3e-7 dx, where plain float32 updates
+    had let them drift by 1.4e-5 dx (docs/validation.md section 9); the bound is 2e-6."""
+    case = load_case(CASE, ["dx=5e-5", "t_end=0.1125", "solver.visc=0.03125", "solver.compensated=true"])
+    sim = Simulation(case, "cpu")
+    sim.advance_to(case.t_end)
+    assert _row_gaps(sim) < 2e-6
+
+
+def test_compensated_resume_is_bit_exact():
+    """A checkpoint carries the low parts: stopping and restoring gives the uninterrupted run's state bit for bit."""
+    case = load_case(CASE, ["dx=5e-5", "solver.compensated=true"])
+    a = Simulation(case, "cpu")
+    a.advance_to(0.01)
+    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
+    a.pressure_solver.reset()  # as RunWriter does at a checkpoint: the resumed run starts with a fresh hierarchy too
+    assert np.any(ck["v_lo"] != 0.0) and np.any(ck["x_lo"] != 0.0)
+    a.advance_to(0.02)
+    b = Simulation(case, "cpu")
+    b.restore_checkpoint(ck)
+    b.advance_to(0.02)
+    fa, fb = a.fields(), b.fields()
+    for k in ("x", "v", "p"):
+        assert np.array_equal(fa[k], fb[k]), k
