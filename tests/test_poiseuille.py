@@ -97,3 +97,18 @@ def test_compensated_resume_is_bit_exact():
     fa, fb = a.fields(), b.fields()
     for k in ("x", "v", "p"):
         assert np.array_equal(fa[k], fb[k]), k
+
+
+@pytest.mark.slow
+def test_poiseuille_converges_early():
+    """At Morris's first comparison time tau = 0.0225 the error falls at about second order over 20, 40, 80 across
+    (measured L-inf / u_max 0.050, 0.015, 0.0039 %); later the lattice bias of the Laplacian sets a floor (section 9)."""
+    def err(dx):
+        case = load_case(CASE, [f"dx={dx!r}", "t_end=0.0225"])
+        sim = Simulation(case, "cpu")
+        sim.advance_to(case.t_end)
+        return sim.metrics()["velocity_linf"] / 2.5e-5
+
+    e20, e40, e80 = err(5e-5), err(2.5e-5), err(1.25e-5)
+    assert e20 > 2.5 * e40 > 2.5 * 2.5 * e80
+    assert e40 < 2.5e-4
