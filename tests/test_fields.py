@@ -166,45 +166,69 @@ def test_expression_limits(text, words):
     assert words in str(e.value)
 
 
+def _resume_folder(tmp_path, case_or_dict):
+    """A run folder with a (dummy) checkpoint and the given resolved case (a Case, or a dict written as TOML)."""
+    import tomli_w
+
+    from warpsph.io.run import resolved_toml
+
+    out = tmp_path / "run"
+    (out / "checkpoints").mkdir(parents=True, exist_ok=True)
+    (out / "checkpoints" / "ckpt_000001.npz").write_bytes(b"")
+    text = case_or_dict if isinstance(case_or_dict, str) else (
+        tomli_w.dumps(case_or_dict) if isinstance(case_or_dict, dict) else resolved_toml(case_or_dict, "cpu"))
+    (out / "resolved.toml").write_text(text)
+    return out
+
+
 def test_resume_refuses_a_changed_start(tmp_path):
     """A resume restores the checkpoint's particles and rewrites resolved.toml, so resuming with another start (jitter, seed,
     initial velocity), another dx, physics or scheme is refused with one line naming the key (resolved.toml would otherwise
     record a run that never ran); the end time, the outputs and the PPE solver may change."""
-    from warpsph.io.run import OutputError, RunWriter, resolved_toml
+    from warpsph.io.run import OutputError, RunWriter
 
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "checkpoints").mkdir()
-    (out / "checkpoints" / "ckpt_000001.npz").write_bytes(b"")
-    (out / "resolved.toml").write_text(resolved_toml(periodic_case(jitter=0.05, seed=1), "cpu"))
+    out = _resume_folder(tmp_path, periodic_case(jitter=0.05, seed=1))
     for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_precond": "jacobi"}}):
         RunWriter(out, periodic_case(jitter=0.05, seed=1, **same), "cpu", resume=True).check_folder()  # fine
     for over, key in (({"jitter": 0.1}, "jitter"), ({"seed": 2}, "seed"),
                       ({"phase": [{"name": "fluid", "rho0": 1.0, "velocity": ["1", "0"]}]}, "phase[0].velocity"),
                       ({"phase": [{"name": "fluid", "rho0": 2.0, "velocity": TG}]}, "phase[0].rho0"),
                       ({"dx": 0.025}, "dx"), ({"solver": {"cfl": 0.1}}, "solver.cfl"),
-                      ({"shifting": {"enabled": False}}, "shifting.enabled")):
+                      ({"shifting": {"enabled": False}}, "shifting.enabled"),
+                      ({"nu": None, "phase": [{"name": "fluid", "rho0": 1.0, "mu": 0.05, "velocity": TG}]}, "nu")):
         with pytest.raises(OutputError, match=re.escape(f"--resume: {key} = ")):
             RunWriter(out, periodic_case(**{"jitter": 0.05, "seed": 1, **over}), "cpu", resume=True).check_folder()
 
 
-def test_resume_of_an_older_run_fills_its_missing_start_keys(tmp_path):
-    """A resolved.toml written before a key existed ran with its default: a missing jitter reads as 0 (so a resume with
-    jitter = 0.05 is refused), and other keys the old file lacks are not compared."""
-    import tomllib
+def test_resume_compares_the_scene_not_the_text(tmp_path):
+    """A default wall listed or left out is the same wall; a phase or wall the other side lacks is refused, naming it."""
+    from warpsph.io.run import OutputError, RunWriter
 
-    import tomli_w
+    box = {"domain": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, False]}}
+    out = _resume_folder(tmp_path, periodic_case(**box))
+    RunWriter(out, periodic_case(**box, walls={"bottom": {}}), "cpu", resume=True).check_folder()  # the same scene
+    with pytest.raises(OutputError, match=re.escape("--resume: walls.top.type = 'free-slip' differs")):
+        RunWriter(out, periodic_case(**box, walls={"top": {"type": "free-slip"}}), "cpu", resume=True).check_folder()
+    two = [{"name": "fluid", "rho0": 1.0, "velocity": TG}, {"name": "drop", "rho0": 1.0, "fill": {"circle": {
+        "center": [0.5, 0.5], "radius": 0.2}}}]
+    with pytest.raises(OutputError, match=re.escape("--resume: the run has no phase[1]")):
+        RunWriter(out, periodic_case(**box, phase=two), "cpu", resume=True).check_folder()
+
+
+def test_resume_of_an_older_run_fills_its_missing_keys(tmp_path):
+    """A resolved.toml written before a key existed is read with today's defaults, as its run ran: a missing jitter reads as
+    0 (so a resume with jitter = 0.05 is refused) and a missing density_relaxation in a scene without surface tension as 0."""
+    import tomllib
 
     from warpsph.io.run import OutputError, RunWriter, resolved_toml
 
-    out = tmp_path / "run"
-    (out / "checkpoints").mkdir(parents=True)
-    (out / "checkpoints" / "ckpt_000001.npz").write_bytes(b"")
     old = tomllib.loads(resolved_toml(periodic_case(), "cpu"))
     for k in ("jitter", "seed"):
         old.pop(k, None)
     old["solver"].pop("density_relaxation")
-    (out / "resolved.toml").write_text(tomli_w.dumps(old))
-    RunWriter(out, periodic_case(solver={"density_relaxation": 0.01}), "cpu", resume=True).check_folder()
+    out = _resume_folder(tmp_path, old)
+    RunWriter(out, periodic_case(), "cpu", resume=True).check_folder()
     with pytest.raises(OutputError, match=re.escape("--resume: jitter = 0.05 differs from the run's 0.0")):
         RunWriter(out, periodic_case(jitter=0.05), "cpu", resume=True).check_folder()
+    with pytest.raises(OutputError, match=re.escape("--resume: solver.density_relaxation = 0.01 differs from the run's 0.0")):
+        RunWriter(out, periodic_case(solver={"density_relaxation": 0.01}), "cpu", resume=True).check_folder()

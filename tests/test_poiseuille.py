@@ -72,11 +72,14 @@ def _row_gaps(sim) -> float:
     return worst
 
 
-def test_compensated_updates_keep_the_rows_even():
+@pytest.mark.parametrize("lower_x", [0.0, -2.5e-4])
+def test_compensated_updates_keep_the_rows_even(lower_x):
     """solver.compensated carries the rounding errors of the position update: after 1,440 steps at 20 across (a quarter
     of the default step) the rows of the parallel flow stay evenly spaced to 4.3e-7 dx, where plain float32 updates
-    had let them drift by 1.4e-5 dx (docs/validation.md section 9); the bound is 2e-6."""
-    case = load_case(CASE, ["dx=5e-5", "t_end=0.1125", "solver.visc=0.03125", "solver.compensated=true"])
+    had let them drift by 1.4e-5 dx (docs/validation.md section 9); the bound is 2e-6. Also with the periodic box off the
+    origin, where a wrap by lower + (x - lower) would round every step."""
+    case = load_case(CASE, ["dx=5e-5", "t_end=0.1125", "solver.visc=0.03125", "solver.compensated=true",
+                            f"domain.lower=[{lower_x!r}, 0.0]", f"domain.upper=[{lower_x + 5e-4!r}, 1e-3]"])
     sim = Simulation(case, "cpu")
     sim.advance_to(case.t_end)
     assert _row_gaps(sim) < 2e-6

@@ -182,14 +182,32 @@ def advance_position_compensated(
     i = wp.tid()
     e = v_new_err[i]
     hi = v_new[i] + e
-    v_lo[i] = two_sum_err(v_new[i], e, hi)
+    lo = two_sum_err(v_new[i], e, hi)
+    inc = 0.5 * dt[0] * ((hi + v_old[i]) + (lo + v_lo[i]))
+    v_lo[i] = lo
     v[i] = hi
-    inc = 0.5 * dt[0] * (hi + v_old[i])
     s = x_old[i] + inc
     ex = two_sum_err(x_old[i], inc, s) + x_lo[i]
     xh = s + ex
-    x_lo[i] = two_sum_err(s, ex, xh)
-    x[i] = wrap_periodic(xh, prm)
+    xl = two_sum_err(s, ex, xh)
+    # periodic wrap by whole box lengths, only where a particle has left the box, the shift's rounding kept in the low part
+    # (wrap_periodic's lower + (x - lower) would round every step where lower != 0)
+    shift = wp.vec2(0.0, 0.0)
+    if prm.periodic_x != 0:
+        lx = prm.upper[0] - prm.lower[0]
+        if xh[0] < prm.lower[0]:
+            shift = wp.vec2(lx, 0.0)
+        elif xh[0] >= prm.upper[0]:
+            shift = wp.vec2(-lx, 0.0)
+    if prm.periodic_y != 0:
+        ly = prm.upper[1] - prm.lower[1]
+        if xh[1] < prm.lower[1]:
+            shift = wp.vec2(shift[0], ly)
+        elif xh[1] >= prm.upper[1]:
+            shift = wp.vec2(shift[0], -ly)
+    xw = xh + shift
+    x_lo[i] = xl + two_sum_err(xh, shift, xw)
+    x[i] = xw
 
 
 @wp.kernel

@@ -252,6 +252,9 @@ class Simulation:
         if self.compensated and "v_lo" in data:
             self.x_lo.assign(data["x_lo"])
             self.v_lo.assign(data["v_lo"])
+        else:
+            self.x_lo.zero_()
+            self.v_lo.zero_()
         self.pressure_solver.reset()
         if self.relax_solver is not None:
             self.relax_solver.reset()

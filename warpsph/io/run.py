@@ -7,11 +7,11 @@ good frame, metrics and checkpoint intact.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import logging
 import os
 import platform
-import re
 from datetime import datetime, timezone
 import subprocess
 import tomllib
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from ..config import Case, case_to_dict
+from ..config import Case, CaseError, case_from_dict, case_to_dict
 from .files import atomic_save_npz, atomic_write_text
 from .vtk import have_pyvista, read_pvd, write_frame, write_pvd
 
@@ -87,32 +87,27 @@ def resolved_toml(case: Case, device: str) -> str:
     return header + tomli_w.dumps(d)
 
 
-_START_KEYS = ("jitter", "seed")
-_ABSENT = "absent"
-
-
-def _parent(key: str) -> str:
-    return key.rpartition(".")[0]
-
-
-def _tables(flat: dict) -> set:
-    """Every table that holds a key of a flattened case ("" is the top level)."""
-    out = {""}
-    for key in flat:
-        while key:
-            key = _parent(key)
-            out.add(key)
-    return out
+def _scene(case: Case) -> dict:
+    """What a run computes, as {dotted key: value} (None included, so nu given or not is seen): every field of the case,
+    the walls as Case.wall gives them on the four sides (a default wall listed or not is the same wall), and each phase's
+    viscosity as the run uses it (``mu`` or ``nu * rho0``)."""
+    d = dataclasses.asdict(case)
+    d.pop("source", None)
+    d["walls"] = {side: (dataclasses.asdict(w) if (w := case.wall(side)) is not None else None)
+                  for side in ("bottom", "top", "left", "right")}
+    d["phase_mu"] = [case.phase_mu(ph) for ph in case.phases]
+    d["phase"] = d.pop("phases")
+    return _flat(d)
 
 
 def _flat(d: dict, prefix: str = "") -> dict:
-    """A resolved case as {dotted key: value}; the phase list as phase[k].key (tables in lists by position)."""
+    """{dotted key: value}; tables in lists by position (phase[k].key)."""
     out = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
-        if isinstance(v, dict):
+        if isinstance(v, dict) and v:
             out.update(_flat(v, key + "."))
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+        elif isinstance(v, (list, tuple)) and v and all(isinstance(x, dict) for x in v):
             for i, x in enumerate(v):
                 out.update(_flat(x, f"{key}[{i}]."))
         else:
@@ -122,8 +117,17 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 def _resume_may_change(key: str) -> bool:
     """Keys a resume may change: they decide when the run stops, what it writes and how the PPE is solved, not what it solves."""
-    return (key in ("name", "t_end", "solver.dt_min", "solver.void_stop") or key.startswith(("output.", "provenance."))
-            or key.startswith("solver.ppe_"))
+    return key in ("name", "t_end", "solver.dt_min", "solver.void_stop") or key.startswith(("output.", "solver.ppe_"))
+
+
+_ABSENT = object()
+
+
+def _show(v) -> str:
+    """A value as the case file writes it (lists, not tuples; "unset" for None)."""
+    if v is None:
+        return "unset"
+    return repr(list(v) if isinstance(v, tuple) else v)
 
 
 class RunWriter:
@@ -157,29 +161,33 @@ class RunWriter:
     def _check_same_start(self) -> None:
         """A resume restores the checkpoint's particles and rewrites resolved.toml, so a changed scene or scheme would be
         recorded as if the whole run had used it: refuse any change but the end time, the outputs, how the PPE is solved
-        (``solver.ppe_*``) and the stop guards (``solver.dt_min``, ``solver.void_stop``), naming the key."""
+        (``solver.ppe_*``) and the stop guards (``solver.dt_min``, ``solver.void_stop``), naming the key. The old file is
+        read as a case (keys it lacks, written before they existed, take today's defaults, as its run did then where the
+        default has not changed)."""
         old_file = self.out / "resolved.toml"
         if not old_file.is_file():
             return
         try:
-            old = tomllib.loads(old_file.read_text())
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+            data = tomllib.loads(old_file.read_text())
+            data.pop("provenance", None)
+            old_case = case_from_dict(data, source=str(old_file))
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError, CaseError) as err:
+            log.warning("--resume: the run's resolved.toml cannot be read as a case by this version (%s); the resumed "
+                        "case is not checked against it", str(err).splitlines()[0])
             return
-        new, old, default = _flat(case_to_dict(self.case)), _flat(old), _flat(case_to_dict(Case()))
+        old, new = _scene(old_case), _scene(self.case)
         for key in sorted(set(old) | set(new)):
             if _resume_may_change(key):
                 continue
             a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
-            if a is _ABSENT and _parent(key) in _tables(old):  # a key newer than the run: it ran with the default then
-                if not (key in _START_KEYS or key.endswith("].velocity")):
-                    continue  # (what an older code did for other new keys cannot be told from its file)
-                a = default.get(re.sub(r"^phase\[\d+\]", "phase[0]", key), b)
-            elif b is _ABSENT and _parent(key) in _tables(new):
-                continue  # a key this code no longer has
+            if a is _ABSENT or b is _ABSENT:
+                table = key.rpartition(".")[0] or key
+                where = "the run has no" if a is _ABSENT else "this case has no"
+                raise OutputError(f"--resume: {where} {table} (resolved.toml); a resumed run cannot change its scene or scheme")
             if a != b:
-                raise OutputError(f"--resume: {key} = {b!r} differs from the run's {a!r} (resolved.toml); a resumed run "
-                                  "cannot change its scene or scheme (only t_end, output.*, solver.ppe_*, solver.dt_min, "
-                                  "solver.void_stop)")
+                raise OutputError(f"--resume: {key} = {_show(b)} differs from the run's {_show(a)} (resolved.toml); a "
+                                  "resumed run cannot change its scene or scheme (only t_end, output.*, solver.ppe_*, "
+                                  "solver.dt_min, solver.void_stop)")
 
     def start(self, sim) -> None:
         self.check_folder()
