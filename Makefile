@@ -41,9 +41,12 @@ charts: $(STAMP)
 	$(BIN)/warpsph sweep cases/couette.toml --out out/sweep_couette --grid dx=0.05,0.025,0.0125
 	$(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_relax --grid dx=1/40,1/80
 	@if [ -n "$(GPU)" ]; then $(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_relax --grid dx=1/160,1/320 --device $(GPU); fi
+	$(BIN)/warpsph sweep cases/poiseuille.toml --out out/sweep_poiseuille --grid dx=5e-5,2.5e-5,1.25e-5
 	$(BIN)/warpsph plot out/sweep_couette
+	$(BIN)/warpsph plot out/sweep_poiseuille
 	$(BIN)/warpsph plot out/sweep_tc1_relax
 	cp out/sweep_couette/speed_accuracy.png docs/img/speed_accuracy_couette.png
+	cp out/sweep_poiseuille/speed_accuracy.png docs/img/speed_accuracy_poiseuille.png
 	cp out/sweep_tc1_relax/speed_accuracy.png docs/img/speed_accuracy_tc1.png
 
 clean:
