@@ -163,9 +163,9 @@ def _taylor_green(jitter: float, t: float = 0.25):
 def test_taylor_green_lattice_start_clusters_loudly(caplog):
     """From the perfect lattice the vortices' hyperbolic points squeeze lattice rows together at a uniform strain, which
     Xu's shift does not see (its sum vanishes on any evenly strained lattice); at the default step a pair of particles met
-    at t = 0.2 s (closest pair 0.003 dx at step 40) and, checked at output times only, the run went on with a velocity error
-    of 29 % of U, above 10 % to t = 2 s (docs/validation.md section 8). Checked every step, the number density there falls
-    below solver.void_stop (0.33 at step 41) and the run stops, after the clustering warning. Started 5 % of dx off the
+    at t = 0.2 s (closest pair 0.003 dx at the output) and, checked at output times only, the run went on with a velocity
+    error of 29 % of U, above 10 % to t = 2 s (docs/validation.md section 8). Checked every step, the number density there
+    falls below solver.void_stop (0.327 at step 41) and the run stops, after the clustering warning (step 39). Started 5 % of dx off the
     lattice (the case's jitter) the run has no warning and an error of 0.6 % at t = 0.25 s."""
     import logging
 

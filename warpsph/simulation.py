@@ -383,6 +383,7 @@ class Simulation:
                 else f"particle shifting may be too weak for this flow (shifting.coefficient = {self.shifting.coefficient:g})")
         where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.2f} of the lattice's"
         if q < stop:
+            where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.4f} of the lattice's"  # not "0.40 < 0.4"
             raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: a void has opened {where} (below solver.void_stop = "
                                   f"{stop:g}); {hint}; docs/stability.md section 6")
         self._void_warned = q
