@@ -115,3 +115,45 @@ def test_poiseuille_converges_early():
     e20, e40, e80 = err(5e-5), err(2.5e-5), err(1.25e-5)
     assert e20 > 2.5 * e40 > 2.5 * 2.5 * e80
     assert e40 < 2.5e-4
+
+
+def test_laplacian_normaliser_on_the_lattice():
+    """solver.laplacian_correction: on the start lattice, away from the walls, c_a = 4 / L_a(|x - x_a|^2) equals
+    Theta dx^2 / (S / 2) with S the plain lattice sum of benchmarks/lattice_laplacian.py (S / 2 = 1 + 7.27e-4 at h = dx),
+    so the corrected operator's viscosity is nu / (Theta dx^2) = nu (1 - 6.3e-5) instead of nu (1 + 6.0e-4)."""
+    import importlib.util
+
+    import warp as wp
+
+    from warpsph.viscosity import laplacian_normaliser
+
+    spec = importlib.util.spec_from_file_location("lattice_laplacian", ROOT / "benchmarks" / "lattice_laplacian.py")
+    ll = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ll)
+    s_half, theta_dx2, _ = (1.0 + v for v in ll.lattice_bias(1.0, 1e-4))
+    sim = Simulation(load_case(CASE, ["dx=5e-5", "solver.laplacian_correction=true"]), "cpu")
+    sim.refresh_diagnostics()  # neighbours and Theta at the start
+    s, nl = sim.state, sim.neighbors
+    wp.launch(laplacian_normaliser, dim=s.fluid_count, inputs=[s.x, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+              outputs=[sim.lap_c], device=sim.device)
+    c = sim.lap_c.numpy()
+    y = s.x.numpy()[: s.fluid_count, 1]
+    inner = (y > 3.5 * 5e-5) & (y < 1e-3 - 3.5 * 5e-5)  # full support of fluid
+    assert np.allclose(c[inner], theta_dx2 / s_half, rtol=2e-6, atol=0.0)
+    assert abs(theta_dx2 / s_half - 1.0 - (-6.64e-4)) < 1e-5
+    assert np.all(np.isfinite(c)) and np.all(np.abs(c - 1.0) < 0.05)  # beside the walls too
+
+
+@pytest.mark.slow
+def test_corrected_laplacian_converges_at_tau_0225():
+    """With solver.laplacian_correction the floor goes: L-inf / u_max at tau = 0.225 falls over 20, 40, 80 across
+    (measured 0.073, 0.020, 0.0083 %, against 0.060, 0.030, 0.039 % with the plain sum; docs/validation.md section 9)."""
+    def err(dx):
+        case = load_case(CASE, [f"dx={dx!r}", "solver.laplacian_correction=true"])
+        sim = Simulation(case, "cpu")
+        sim.advance_to(case.t_end)
+        return sim.metrics()["velocity_linf"] / 2.5e-5
+
+    e20, e40, e80 = err(5e-5), err(2.5e-5), err(1.25e-5)
+    assert e20 > e40 > e80
+    assert e80 < 1.5e-4

@@ -186,6 +186,10 @@ class Solver:
     # "Compensated updates"): float32 loses up to half an ulp of u per step, and where the increments hardly change from step to
     # step (a flow near steady) the losses add up, ~3e-8 u per step (Poiseuille start-up at 11,520 steps: 0.04 % of u)
     compensated: bool = False
+    # divide Eq. 13's sum at each particle by what it gives for |x - x_a|^2 (whose Laplacian is 4 in 2D), so the operator is
+    # exact for quadratic fields on any arrangement (docs/method.md, "Viscous term"); on the start lattice at h = dx the plain
+    # sum makes nu 6.0e-4 too high, the floor of the Poiseuille start-up (docs/validation.md section 9). An option.
+    laplacian_correction: bool = False
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed

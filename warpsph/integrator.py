@@ -26,7 +26,7 @@ import warp as wp
 from .density import compute_density
 from .ppe.solve import csr_from_system
 from .projection import advance_position, advance_position_compensated, correct_velocity, predict_position, wrap_positions
-from .viscosity import compute_velocity_gradient, predict_velocity
+from .viscosity import compute_velocity_gradient, laplacian_normaliser, predict_velocity
 
 
 @dataclass
@@ -101,6 +101,9 @@ def update_density(sim) -> None:
 
 def predict_velocities(sim) -> None:
     s, nl = sim.state, sim.neighbors
+    if sim.lap_c is not None:  # solver.laplacian_correction
+        wp.launch(laplacian_normaliser, dim=s.fluid_count, inputs=[s.x, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+                  outputs=[sim.lap_c], device=sim.device)
     if sim.viscosity_jump:
         wp.launch(compute_velocity_gradient, dim=s.fluid_count, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
                   outputs=[sim.grad_v], device=sim.device)
@@ -110,7 +113,7 @@ def predict_velocities(sim) -> None:
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
                 nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
                 int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v, int(sim.compensated),
-                sim.v_lo],
+                sim.v_lo, int(sim.lap_c is not None), sim.lap_c if sim.lap_c is not None else sim.theta],
         outputs=[sim.v_star, sim.v_star_err],
         device=sim.device,
     )

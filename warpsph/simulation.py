@@ -88,6 +88,7 @@ class Simulation:
         # solver.compensated: the low float32 parts of u and r (u = v + v_lo, r = x + x_lo) and the two velocity updates'
         # rounding errors (integrator.advance_positions); length 1 when off (the kernels do not touch them)
         self.compensated = case.solver.compensated
+        self.lap_c = wp.zeros(nf, dtype=float, device=dev) if case.solver.laplacian_correction else None
         nc = nf if self.compensated else 1
         self.v_lo, self.x_lo, self.v_star_err, self.v_new_err = (wp.zeros(nc, dtype=wp.vec2, device=dev) for _ in range(4))
         self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)

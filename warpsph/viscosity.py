@@ -46,6 +46,34 @@ def viscous_pair(mu_a: float, mu_b: float, f_ab: float, arithmetic: int) -> floa
 
 
 @wp.kernel
+def laplacian_normaliser(
+    x: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    c: wp.array(dtype=float),
+):
+    """c_a = 4 / L_a(|x - x_a|^2) with L Eq. 13's sum (V_b = 1/Theta_b, walls V = the lattice cell): the factor that makes
+    the sum exact for a quadratic field at particle a (solver.laplacian_correction)."""
+    i = wp.tid()
+    s = float(0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        r = pair_vector(x[i], x[j], prm)
+        rr = wp.length(r)
+        if rr > 0.0:
+            vol = prm.wall_volume
+            if tag[j] == TAG_FLUID:
+                vol = 1.0 / theta[j]
+            s += vol * rr * rr * wp.dot(r, grad_w_quintic(r, rr, prm.h)) / (rr * rr + prm.eta2)
+    c[i] = 1.0
+    if s < 0.0:
+        c[i] = -2.0 / s
+
+
+@wp.kernel
 def compute_velocity_gradient(
     x: wp.array(dtype=wp.vec2),
     v: wp.array(dtype=wp.vec2),
@@ -92,6 +120,8 @@ def predict_velocity(
     grad_v: wp.array(dtype=wp.mat22),
     compensate: int,
     v_lo: wp.array(dtype=wp.vec2),
+    lap_correct: int,
+    lap_c: wp.array(dtype=float),
     v_star: wp.array(dtype=wp.vec2),
     v_star_err: wp.array(dtype=wp.vec2),
 ):
@@ -101,6 +131,9 @@ def predict_velocity(
     rho_i = rho[i]
     mu_i = phase_mu[phase[i]]
     acc = wp.vec2(0.0, 0.0)
+    c_i = float(1.0)  # 1 exactly unless solver.laplacian_correction: the plain sum is unchanged bit for bit
+    if lap_correct != 0:
+        c_i = lap_c[i]
     gt_i = wp.mat22(0.0, 0.0, 0.0, 0.0)
     if transpose != 0:
         gt_i = mu_i * wp.transpose(grad_v[i])
@@ -114,7 +147,7 @@ def predict_velocity(
             coef = float(0.0)
             if tag[j] == TAG_FLUID:
                 vab = vi - v[j]
-                coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0, arithmetic)
+                coef = m[j] / (rho_i * rho[j]) * viscous_pair(mu_i, phase_mu[phase[j]], 1.0, arithmetic) * c_i
                 if transpose != 0:  # div(mu grad u^T), the stress part a viscosity jump adds
                     w_t = m[j] / (rho_i * rho[j])  # transpose = 1: (1/rho_a) V_b
                     if transpose == 2:  # pair density, as the pressure gradient: 2/(rho_a + rho_b) V_b
@@ -122,7 +155,7 @@ def predict_velocity(
                     acc += w_t * ((phase_mu[phase[j]] * wp.transpose(grad_v[j]) - gt_i) * gw)
             else:
                 vab = wall_relative_velocity(vi, r, tag[j], n_wall[j], d_wall[j], v_wall[j], prm)
-                coef = prm.wall_volume / rho_i * 2.0 * mu_i
+                coef = prm.wall_volume / rho_i * 2.0 * mu_i * c_i
             if central != 0:
                 # Cleary (1998): (u_ab . r_ab) grad W, xi = 2 (d + 2) = 8 in 2D; a central force
                 acc += (8.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
