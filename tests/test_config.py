@@ -69,6 +69,8 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517
     ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),
     ({"solver": {"viscosity_mean": "geometric"}}, "solver.viscosity_mean"),
+    ({"solver": {"laplacian_correction": True, "viscous": "cleary"}}, "solver.laplacian_correction"),
+    ({"solver": {"compensated": "yes"}}, "solver.compensated"),
     ({"solver": {"void_stop": 1.0}}, "solver.void_stop"),
     ({"solver": {"void_stop": -0.1}}, "solver.void_stop"),
     ({"solver": {"ppe_graph": "yes"}}, "solver.ppe_graph"),

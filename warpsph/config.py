@@ -408,6 +408,8 @@ def validate(case: Case) -> Case:
         _fail("solver.viscosity_mean", f'must be "harmonic" or "arithmetic", got {s.viscosity_mean!r}')
     if s.viscous not in ("morris", "cleary"):
         _fail("solver.viscous", f'must be "morris" or "cleary", got {s.viscous!r}')
+    if s.laplacian_correction and s.viscous != "morris":
+        _fail("solver.laplacian_correction", 'normalises the Morris form only (solver.viscous = "morris")')
     if s.ppe_precond not in ("auto", "amg", "lu", "jacobi"):
         _fail("solver.ppe_precond", f'must be "auto", "amg", "lu" or "jacobi", got {s.ppe_precond!r}')
     if s.ppe_auto_threshold < 0:
