@@ -10,7 +10,7 @@ stage 300 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_poiseu
 for spec in plain:- comp:solver.compensated=true lap:solver.laplacian_correction=true; do
   tag=${spec%%:*}; set_=${spec#*:}
   args=(); [ "$set_" != "-" ] && args=(--set "$set_")
-  stage 60 python3 -m warpsph run cases/poiseuille.toml --dx 1.25e-5 "${args[@]}" --device cuda --no-vtk --quiet \
+  stage 60 python3 -m warpsph run cases/poiseuille.toml --dx 1.25e-5 ${args[@]+"${args[@]}"} --device cuda --no-vtk --quiet \
     --out "$W/pois80_$tag"
   mkdir -p "$OUT/pois80_$tag" && cp "$W/pois80_$tag"/{metrics.csv,resolved.toml,run.log} "$OUT/pois80_$tag/" 2>/dev/null
   tail -n 1 "$W/pois80_$tag/metrics.csv" | awk -F, -v t="$tag" '{printf "%s: Linf/u_max %.4f %%\n", t, $4 / 2.5e-5 * 100}'
