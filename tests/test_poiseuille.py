@@ -53,6 +53,14 @@ def poiseuille_error(dx: float, device: str = "cpu") -> float:
     return m["velocity_linf"] / m["exact_speed_max"]
 
 
+def linf_over_umax(dx: float, *overrides: str) -> float:
+    """L-inf |u - u_exact| / u_max (2.5e-5 m/s) at t_end, on the CPU."""
+    case = load_case(CASE, [f"dx={dx!r}", *overrides])
+    sim = Simulation(case, "cpu")
+    sim.advance_to(case.t_end)
+    return sim.metrics()["velocity_linf"] / 2.5e-5
+
+
 def test_poiseuille_coarse(device):
     """20 particles across: L-inf / U(t_end) below 0.15 % (measured 0.068 %)."""
     assert poiseuille_error(5e-5, device) < 0.0015
@@ -106,13 +114,7 @@ def test_compensated_resume_is_bit_exact():
 def test_poiseuille_converges_early():
     """At Morris's first comparison time tau = 0.0225 the error falls at about second order over 20, 40, 80 across
     (measured L-inf / u_max 0.050, 0.015, 0.0039 %); later the lattice bias of the Laplacian sets a floor (section 9)."""
-    def err(dx):
-        case = load_case(CASE, [f"dx={dx!r}", "t_end=0.0225"])
-        sim = Simulation(case, "cpu")
-        sim.advance_to(case.t_end)
-        return sim.metrics()["velocity_linf"] / 2.5e-5
-
-    e20, e40, e80 = err(5e-5), err(2.5e-5), err(1.25e-5)
+    e20, e40, e80 = (linf_over_umax(dx, "t_end=0.0225") for dx in (5e-5, 2.5e-5, 1.25e-5))
     assert e20 > 2.5 * e40 > 2.5 * 2.5 * e80
     assert e40 < 2.5e-4
 
@@ -148,12 +150,6 @@ def test_laplacian_normaliser_on_the_lattice():
 def test_corrected_laplacian_converges_at_tau_0225():
     """With solver.laplacian_correction the floor goes: L-inf / u_max at tau = 0.225 falls over 20, 40, 80 across
     (measured 0.073, 0.020, 0.0083 %, against 0.060, 0.030, 0.039 % with the plain sum; docs/validation.md section 9)."""
-    def err(dx):
-        case = load_case(CASE, [f"dx={dx!r}", "solver.laplacian_correction=true"])
-        sim = Simulation(case, "cpu")
-        sim.advance_to(case.t_end)
-        return sim.metrics()["velocity_linf"] / 2.5e-5
-
-    e20, e40, e80 = err(5e-5), err(2.5e-5), err(1.25e-5)
+    e20, e40, e80 = (linf_over_umax(dx, "solver.laplacian_correction=true") for dx in (5e-5, 2.5e-5, 1.25e-5))
     assert e20 > e40 > e80
     assert e80 < 1.5e-4
