@@ -1,7 +1,7 @@
 """Number density and density by summation, seed Eq. 26: Theta_a = sum_b W_ab = rho_a / m_a.
 
 Wall particles count in Theta (they complete the kernel support at a wall). The same loop records each fluid
-particle's squared distance to its closest fluid neighbour, for the per-step clustering check (Simulation.health).
+particle's squared distance to its closest fluid neighbour, for the per-step clustering check (TimeStepper.check).
 """
 
 import warp as wp

@@ -101,7 +101,7 @@ def update_density(sim) -> None:
 
 def predict_velocities(sim) -> None:
     s, nl = sim.state, sim.neighbors
-    if sim.lap_c is not None:  # solver.laplacian_correction
+    if sim.laplacian_correction:
         wp.launch(laplacian_normaliser, dim=s.fluid_count, inputs=[s.x, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
                   outputs=[sim.lap_c], device=sim.device)
     if sim.viscosity_jump:
@@ -113,7 +113,7 @@ def predict_velocities(sim) -> None:
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
                 nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
                 int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v, int(sim.compensated),
-                sim.v_lo, int(sim.lap_c is not None), sim.lap_c if sim.lap_c is not None else sim.theta],
+                sim.v_lo, int(sim.laplacian_correction), sim.lap_c],
         outputs=[sim.v_star, sim.v_star_err],
         device=sim.device,
     )

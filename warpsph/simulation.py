@@ -88,7 +88,9 @@ class Simulation:
         # solver.compensated: the low float32 parts of u and r (u = v + v_lo, r = x + x_lo) and the two velocity updates'
         # rounding errors (integrator.advance_positions); length 1 when off (the kernels do not touch them)
         self.compensated = case.solver.compensated
-        self.lap_c = wp.zeros(nf, dtype=float, device=dev) if case.solver.laplacian_correction else None
+        self.laplacian_correction = case.solver.laplacian_correction
+        # solver.laplacian_correction: each fluid particle's factor on Eq. 13's sum (viscosity.laplacian_normaliser); length 1 when off
+        self.lap_c = wp.zeros(nf if self.laplacian_correction else 1, dtype=float, device=dev)
         nc = nf if self.compensated else 1
         self.v_lo, self.x_lo, self.v_star_err, self.v_new_err = (wp.zeros(nc, dtype=wp.vec2, device=dev) for _ in range(4))
         self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)
@@ -371,20 +373,24 @@ class Simulation:
         The run checks every step with q, the minimum its check kernel reduced; the place is looked up only to report it.
         """
         stop = self.case.solver.void_stop
-        if q is not None and q >= stop and (q >= VOID_WARN or q > self._void_warned - 0.1):  # nothing new (no read-back)
+
+        def quiet(q: float) -> bool:  # nothing new to report
+            return q >= stop and (q >= VOID_WARN or q > self._void_warned - 0.1)
+
+        if q is not None and quiet(q):  # (no read-back)
             return q
         nf = self.state.fluid_count
         q_all = self.theta.numpy()[:nf] * self.params.wall_volume
         i = int(np.argmin(q_all))
         q = float(q_all[i])
-        if q >= stop and (q >= VOID_WARN or q > self._void_warned - 0.1):  # nothing new to report
+        if quiet(q):
             return q
         x = self.state.x.numpy()[i]
         hint = ("particle shifting is off (shifting.enabled)" if self.shifting is None
                 else f"particle shifting may be too weak for this flow (shifting.coefficient = {self.shifting.coefficient:g})")
-        where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.2f} of the lattice's"
+        digits = 4 if q < stop else 2  # a stop never reads "0.40 ... below 0.4"
+        where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.{digits}f} of the lattice's"
         if q < stop:
-            where = f"near x = ({x[0]:.4g}, {x[1]:.4g}) m: number density {q:.4f} of the lattice's"  # not "0.40 < 0.4"
             raise SimulationError(f"step {self.steps}, t = {self.t:.6g} s: a void has opened {where} (below solver.void_stop = "
                                   f"{stop:g}); {hint}; docs/stability.md section 6")
         self._void_warned = q
