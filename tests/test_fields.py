@@ -145,6 +145,37 @@ def test_taylor_green_decays_at_the_viscous_rate():
     assert 0.01 <= e["decay_err"] <= 0.065 and e["l1_max"] <= 0.06, e
 
 
+def test_rate_reprojection_leaves_no_divergence_of_the_flow_behind():
+    """The Taylor-Green vortex at 25 across to t = 0.25 s at half the default step (fixed by solver.dt_max). The motion of
+    the particles from r^n to r* changes u^n's divergence at the rate S = -grad u : grad u^T, here
+    (2 pi U)^2 (cos 4 pi x + cos 4 pi y) (the continuum pressure source); a projection that relaxes that change at the
+    rate gamma / dt per step leaves d = keep (d + dt S) behind, i.e. (1 - gamma) dt_ref S = (dt_ref - dt) S in the steady
+    state. "rate_at_predicted" (u^n's share measured at r*) must show that amount, within 25 % (measured 1 % here; 2-3 % at
+    50 across, docs/validation.md section 8.1); "rate" (at r^n) and "step" must leave under 15 % of it (measured 5 and 3 %)."""
+    from warpsph.config import load_case
+    from warpsph.integrator import assemble_ppe, update_density
+    from warpsph.simulation import Simulation
+    from pathlib import Path
+
+    path, t_end = Path(__file__).resolve().parents[1] / "cases/taylor_green.toml", 0.25
+    dt = 0.5 * Simulation(load_case(path, ["dx=0.04"]), "cpu").stepper.reference_dt(1.0)
+    share = {}
+    for mode in ("rate", "rate_at_predicted", "step"):
+        sim = Simulation(load_case(path, ["dx=0.04", f"solver.dt_max={dt}", f"solver.reprojection={mode}"]), "cpu")
+        sim.advance_to(t_end)
+        nf = sim.state.fluid_count
+        sim.neighbors.build(sim.state.x, sim.params)
+        update_density(sim)
+        sim.v_star.assign(sim.state.v.numpy())
+        assemble_ppe(sim, 0.0, 0.0)  # the divergence of u^n at r^n, in sim.assembler.div
+        d = sim.assembler.div.numpy()[:nf].astype(np.float64)
+        x = sim.state.x.numpy()[:nf].astype(np.float64)
+        pattern = (2 * np.pi) ** 2 * math.exp(-16 * np.pi ** 2 * sim.case.nu * t_end) * (np.cos(4 * np.pi * x[:, 0]) + np.cos(4 * np.pi * x[:, 1]))
+        expected = sim.stepper.reference_dt(sim.u_max) - dt  # (1 - gamma) dt_ref [s]
+        share[mode] = (d @ pattern) / (pattern @ pattern) / expected
+    assert abs(share["rate_at_predicted"] - 1.0) < 0.25 and abs(share["rate"]) < 0.15 and abs(share["step"]) < 0.15, share
+
+
 @pytest.mark.parametrize("text", ["-(x < 0.5)", "(x < 0.5) - (y < 0.5)", "where(x > 0.5, 1, 0) * 2"])
 def test_comparisons_enter_arithmetic(text):
     """A comparison is 1.0 or 0.0, so it can be negated and added (numpy refuses - on booleans)."""

@@ -360,13 +360,15 @@ def test_density_relaxation_as_a_position_correction(device):
 
 def test_reprojection_takes_gamma_of_the_old_velocity():
     """solver.reprojection = "rate": the source is that of u* - (1 - gamma) u^n, in the divergence and in the walls'
-    Neumann jump, so with no gravity and fixed walls b is linear: b(u^n, u*) = b_step(u* - u^n) + gamma b_step(u^n).
-    "step" (the seed) keeps all of u^n whatever the step; at gamma = 1 both are the same."""
+    Neumann jump, so with no gravity and fixed walls b is linear: b(u^n, u*) = b_step(u* - u^n) + gamma b_step(u^n)
+    (here r^n = r*, so "rate" and "rate_at_predicted" agree; where they differ: the next test).
+    "step" (the seed) keeps all of u^n whatever the step; at gamma = 1 all are the same."""
     rng = np.random.default_rng(5)
-    for mode in ("rate", "step"):
+    for mode in ("rate", "rate_at_predicted", "step"):
         sim = Simulation(box_case(solver={"reprojection": mode}), "cpu")
         nf = sim.state.fluid_count
         _disorder(sim, rng)
+        sim.x_old.assign(sim.state.x.numpy()[:nf])
         n = sim.state.particle_count
         u_old = np.zeros((n, 2), np.float32)
         u_old[:nf] = rng.uniform(-1.0, 1.0, (nf, 2))
@@ -382,13 +384,54 @@ def test_reprojection_takes_gamma_of_the_old_velocity():
 
         for share in (1.0, 0.25):
             dt = share * dt_ref
-            gamma = share if mode == "rate" else 1.0
+            gamma = 1.0 if mode == "step" else share
             assert sim.ppe_shares(sim.step_fraction(dt))[1] == pytest.approx(1.0 - gamma)
             b = rhs(u_old, u_old + inc, dt)
             zero = np.zeros_like(u_old)
             expect = rhs(zero, inc, dt) + gamma * rhs(zero, u_old, dt)
             assert np.abs(rhs(zero, u_old, dt)).max() > 0  # u^n has a divergence and wall-normal velocity here
             assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max())
+
+
+def test_rate_reprojection_takes_the_old_velocity_where_it_was():
+    """Under "rate" the share of u^n left out of the source is u^n's divergence at its own positions r^n, so the change of
+    that divergence as the particles move to r* (the flow's own pressure source: -grad u : grad u^T in the continuum)
+    is projected whole at every step size: b = b_step(u* at r*) - keep b_step(u^n at r^n), with this step's volumes.
+    "rate_at_predicted" (sessions 8-21) measured it at r*, so at a share gamma a persistent divergence of about
+    (1 - gamma) dt_ref times that source was left in the flow (docs/validation.md section 8). A periodic box, no walls."""
+    rng = np.random.default_rng(11)
+    case = dict(domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]})
+    for mode in ("rate", "rate_at_predicted"):
+        sim = Simulation(box_case(solver={"reprojection": mode}, **case), "cpu")
+        nf = sim.state.fluid_count
+        _disorder(sim, rng)
+        x_star = sim.state.x.numpy().copy()
+        x = x_star[:nf].astype(np.float64)
+        u_old = np.stack([np.sin(2 * np.pi * x[:, 0]) * np.cos(2 * np.pi * x[:, 1]),
+                          -np.cos(2 * np.pi * x[:, 0]) * np.sin(2 * np.pi * x[:, 1])], axis=1).astype(np.float32)
+        inc = rng.uniform(-0.05, 0.05, (nf, 2)).astype(np.float32)
+        dt = 0.2 * sim.case.dx  # a move of 0.2 dx at |u| = 1
+        x_old = x_star.copy()
+        x_old[:nf] = np.mod(x_star[:nf] - dt * u_old, 1.0)
+        sim.x_old.assign(x_old[:nf])
+        sim.dt_array.fill_(dt)
+        keep = 0.75
+
+        def rhs(pos, v_old, v_star, k):
+            sim.state.x.assign(pos)
+            sim.state.v.assign(v_old)
+            sim.v_star.assign(v_star)
+            out = assemble_ppe(sim, 0.0, k)[1].copy()
+            sim.state.x.assign(x_star)
+            return out
+
+        zero = np.zeros_like(u_old)
+        b = rhs(x_star, u_old, u_old + inc, keep)
+        at = x_old if mode == "rate" else x_star
+        expect = rhs(x_star, zero, u_old + inc, 0.0) - keep * rhs(at, zero, u_old, 0.0)
+        moved = keep * (rhs(x_old, zero, u_old, 0.0) - rhs(x_star, zero, u_old, 0.0))
+        assert np.abs(moved).max() > 0.05 * np.abs(expect).max()  # the move changes u^n's divergence here
+        assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max()), mode
 
 
 def test_density_relaxation_without_any_step_bound_keeps_alpha():
@@ -406,6 +449,7 @@ def test_reprojection_correction_takes_gamma_with_moving_walls():
     sim = Simulation(box_case(walls={"top": {"velocity": [1.0, 0.0]}}, solver={"ppe_tol": 1e-12}), "cpu")
     nf = sim.state.fluid_count
     _disorder(sim, rng)
+    sim.x_old.assign(sim.state.x.numpy()[:nf])  # r^n = r*: u^n's share is measured where u* is
     u = np.zeros((sim.state.particle_count, 2), np.float32)
     u[:nf] = rng.uniform(-1.0, 1.0, (nf, 2))
     sim.dt_array.fill_(1e-3)

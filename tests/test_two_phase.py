@@ -139,7 +139,8 @@ def test_short_bubble_rises(device):
 def test_start_up_converges_in_the_step_with_reprojection_at_a_rate():
     """Hysing TC1 without surface tension at dx = 1/20: v_c(0.2 s) with the steps halved three times (solver.visc =
     0.125 ... 0.015625). With the projection at a rate (the default) the changes shrink as a first-order scheme's do
-    (measured ratios 0.51, 0.52; 0.58, 0.61 before the step share near output times was fixed, 2026-12-18); with the
+    (measured ratios 0.52, 0.52 with u^n's share at r^n since session 22; 0.51, 0.52 with it at r*, "rate_at_predicted";
+    0.58, 0.61 before the step share near output times was fixed, 2026-12-18); with the
     seed's per-step projection of u^n they do not (0.92, 1.25; before 0.95, 1.19): that filter acts
     once per step, so more steps per second keep slowing the start-up (docs/validation.md section 2.6)."""
     from warpsph.config import load_case

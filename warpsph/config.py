@@ -51,6 +51,7 @@ METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "deform
            "velocity_error")
 PRESSURE_GAUGES = ("mean",)
 PPE_SOLVERS = ("rs", "sa")
+REPROJECTIONS = ("rate", "rate_at_predicted", "step")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -174,7 +175,10 @@ class Solver:
     density_relaxation_form: str = "velocity"
     # how the PPE treats u^n's divergence and its normal velocity at walls (docs/method.md, "Projection at a rate"):
     # "rate": the fraction dt / dt_ref of a step of the default coefficients' size dt_ref (all of it at the default
-    # steps), so shorter steps do not re-project u^n more often per second; "step": all of it every step (the seed)
+    # steps), so shorter steps do not re-project u^n more often per second, with u^n's divergence taken at r^n (its
+    # change from r^n to r* is the flow's pressure source and is projected whole; since 2026-12-18, session 22);
+    # "rate_at_predicted": the same share with u^n's divergence at r* (sessions 8-21: at dt < dt_ref it leaves a
+    # divergence of (dt_ref - dt) times that source in the flow); "step": all of it every step (the seed)
     reprojection: str = "rate"
     # the PPE source's divergence (docs/method.md, "Renormalised divergence"): "difference" (Cummins & Rudman's
     # difference form, the seed) or "renormalised" (its kernel gradient multiplied by the particle's correction matrix
@@ -400,8 +404,8 @@ def validate(case: Case) -> Case:
         _fail("solver.viscous_transpose_density", f'must be "particle" or "pair", got {s.viscous_transpose_density!r}')
     if s.density_relaxation_form not in ("velocity", "position"):
         _fail("solver.density_relaxation_form", f'must be "velocity" or "position", got {s.density_relaxation_form!r}')
-    if s.reprojection not in ("rate", "step"):
-        _fail("solver.reprojection", f'must be "rate" or "step", got {s.reprojection!r}')
+    if s.reprojection not in REPROJECTIONS:
+        _fail("solver.reprojection", f'must be "rate", "rate_at_predicted" or "step", got {s.reprojection!r}')
     if s.divergence not in ("difference", "renormalised", "compatible"):
         _fail("solver.divergence", f'must be "difference", "renormalised" or "compatible", got {s.divergence!r}')
     if s.viscosity_mean not in ("harmonic", "arithmetic"):

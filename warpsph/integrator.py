@@ -63,7 +63,7 @@ def step(sim, dt: float, dt_limit: str = "", gamma: float | None = None) -> Step
     if sim.device_ppe is not None:  # CUDA: assemble and solve where the particles are
         with tm("ppe_assemble"):
             system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha_b, keep,
-                                            alpha_pos)  # 6
+                                            alpha_pos, old_positions(sim))  # 6
         with tm("ppe_solve"):
             rep = sim.device_ppe.solve(system, sim.theta, sim.state.p)  # 7
     else:
@@ -128,8 +128,15 @@ def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None, alp
         shares = sim.ppe_shares(sim.step_fraction(float(sim.dt_array.numpy()[0])))
         alpha = shares[0] if alpha is None else alpha
         keep = shares[1] if keep is None else keep
-    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep, alpha_pos)
+    system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep, alpha_pos,
+                                    old_positions(sim))
     return csr_from_system(system)
+
+
+def old_positions(sim):
+    """r^n for the PPE's share of u^n under solver.reprojection = "rate" (its divergence measured where u^n was); None:
+    at the predicted positions r*, as "rate_at_predicted" (and "step", whose share is 0) do."""
+    return sim.x_old if sim.case.solver.reprojection == "rate" else None
 
 
 def solve_ppe(sim, A, b):

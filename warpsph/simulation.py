@@ -93,7 +93,8 @@ class Simulation:
         self.lap_c = wp.zeros(nf if self.laplacian_correction else 1, dtype=float, device=dev)
         nc = nf if self.compensated else 1
         self.v_lo, self.x_lo, self.v_star_err, self.v_new_err = (wp.zeros(nc, dtype=wp.vec2, device=dev) for _ in range(4))
-        self.x_old = wp.zeros(nf, dtype=wp.vec2, device=dev)
+        # r^n, written by each step's position prediction (step 1); the start's positions until the first step
+        self.x_old = wp.array(self.state.x.numpy()[:nf], dtype=wp.vec2, device=dev)
         self.v_star = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.v_new = wp.zeros(nf, dtype=wp.vec2, device=dev)
         self.accel_extra = wp.zeros(nf, dtype=wp.vec2, device=dev)
@@ -307,7 +308,7 @@ class Simulation:
         1/40 moved with the step as it did not with alpha = 0: docs/validation.md section 2.11; tests/test_ppe.py). With
         solver.density_relaxation_form = "position" the term moves the particles and sets off no velocity: alpha gamma.
         """
-        keep = 1.0 - gamma if self.case.solver.reprojection == "rate" else 0.0
+        keep = 1.0 - gamma if self.case.solver.reprojection != "step" else 0.0
         if keep > 0.0 and not self.relax_positions:  # the "position" form sets off no velocity: alpha gamma
             return self.density_relax * gamma * gamma, keep
         return self.density_relax * gamma, keep

@@ -33,6 +33,10 @@ filter acts: with the steps halved at fixed dx the rising bubble's start-up slow
 halving without converging (docs/validation.md section 2.6). Here a step of a fraction gamma = dt / dt_ref of the
 default coefficients' step (Simulation.step_fraction) removes only gamma of it: the source uses
 u* - keep u^n, keep = 1 - gamma, in the divergence and in the wall jump. The increment dt a is projected whole.
+u^n's share of the fluid pairs is measured at its own positions r^n (``x_old``): its divergence there is the constraint
+error being relaxed, and its change from r^n to r* (the flow's own pressure source, -grad u : grad u^T for a velocity
+frozen on moving particles) is projected whole. "rate_at_predicted" measures it at r* (sessions 8-21), which leaves a
+divergence of (dt_ref - dt) times that source in the flow (docs/method.md). The wall jump's share is at r* in both.
 At the default coefficients gamma = 1 and this is the seed's projection exactly; "step" keeps it at every step size.
 
 Renormalised divergence (``solver.divergence = "renormalised"``, default "difference"): the kernel gradient of the
@@ -101,6 +105,8 @@ def fill_ppe_rows(
     alpha_pos: float,
     keep: float,
     corr: wp.array(dtype=wp.mat22),
+    x_old: wp.array(dtype=wp.vec2),
+    keep_at_old: int,
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
@@ -131,7 +137,17 @@ def fill_ppe_rows(
         f = wp.dot(r, gw) / (rr * rr + prm.eta2)
         if tag[j] == TAG_FLUID:
             vol_j = 1.0 / theta[j]
-            div_i += vol_j * wp.dot((v_star[j] - ui) - keep * (v_old[j] - u0i), ki * gw)
+            if keep_at_old != 0 and keep > 0.0:
+                # solver.reprojection = "rate": u^n's share at its own positions r^n, where its divergence is the old
+                # constraint error; the change from r^n to r* (the flow's own pressure source) stays in the source whole
+                r0 = pair_vector(x_old[i], x_old[j], prm)
+                rr0 = wp.length(r0)
+                gw0 = wp.vec2(0.0, 0.0)
+                if rr0 > 0.0:
+                    gw0 = grad_w_quintic(r0, rr0, prm.h)
+                div_i += vol_j * (wp.dot(v_star[j] - ui, ki * gw) - keep * wp.dot(v_old[j] - u0i, ki * gw0))
+            else:
+                div_i += vol_j * wp.dot((v_star[j] - ui) - keep * (v_old[j] - u0i), ki * gw)
             w = -(vol_i * wp.float64(vol_j)) * wp.float64(4.0 / (rho_i + rho[j])) * wp.float64(f)
             indices[k_out] = j
             data[k_out] = -w
@@ -302,10 +318,12 @@ class PPEAssembler:
             # ||L psi - V G|| / ||V G|| (V G without its mean), as the solver measured them
             self.psi_residual = 0.0
 
-    def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0, alpha_pos: float = 0.0) -> PPESystem:
+    def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0, alpha_pos: float = 0.0,
+                 x_old=None) -> PPESystem:
         """alpha: this step's density-invariance coefficient in b (Simulation.ppe_shares); keep: the share of
         u^n (sim_state.v) taken out of the source, 1 - gamma with solver.reprojection = "rate" (module docstring);
-        alpha_pos: the coefficient of the term's own right-hand side b_relax (solver.density_relaxation_form = "position")."""
+        alpha_pos: the coefficient of the term's own right-hand side b_relax (solver.density_relaxation_form = "position");
+        x_old: r^n, where u^n's share of the fluid pairs is measured (solver.reprojection = "rate"); None: at r*."""
         s = sim_state
         n = self.n
         self.meta.zero_()
@@ -323,7 +341,7 @@ class PPEAssembler:
             fill_ppe_rows,
             dim=n,
             inputs=[s.x, v_star, s.v, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt,
-                    float(alpha), float(alpha_pos), float(keep), self.corr],
+                    float(alpha), float(alpha_pos), float(keep), self.corr, s.x if x_old is None else x_old, int(x_old is not None)],
             outputs=[self.indices, self.data, self.b, self.div, self.b_relax],
             device=self.device,
         )
