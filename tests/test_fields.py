@@ -150,7 +150,7 @@ def test_rate_reprojection_leaves_no_divergence_of_the_flow_behind():
     the particles from r^n to r* changes u^n's divergence at the rate S = -grad u : grad u^T, here
     (2 pi U)^2 (cos 4 pi x + cos 4 pi y) (the continuum pressure source); a projection that relaxes that change at the
     rate gamma / dt per step leaves d = keep (d + dt S) behind, i.e. (1 - gamma) dt_ref S = (dt_ref - dt) S in the steady
-    state. "rate_at_predicted" (u^n's share measured at r*) must show that amount, within 25 % (measured 1 % here; 2-3 % at
+    state. "rate_at_predicted" (u^n's share measured at r*) must show that amount, within 25 % (measured 0.983 of it here; 2-3 % at
     50 across, docs/validation.md section 8.1); "rate" (at r^n) and "step" must leave under 15 % of it (measured 5 and 3 %)."""
     from warpsph.config import load_case
     from warpsph.integrator import assemble_ppe, update_density

@@ -122,6 +122,10 @@ def predict_velocities(sim) -> None:
 def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None, alpha_pos: float = 0.0):
     """A (scipy CSR, a view of the device arrays on the CPU) and b of the PPE at the current state.
 
+    Under solver.reprojection = "rate" with keep > 0, u^n's share is measured at sim.x_old, which a step sets to its r^n:
+    outside a step it holds the last step's r^n (the positions of the start, a jitter or a restore before the first step), so a caller that wants
+    u^n's share at other positions sets sim.x_old first.
+
     alpha, keep: the density-invariance coefficient and the share of u^n left out of this step's source; None: the ones
     for the step in sim.dt_array (unlanded, Simulation.step_fraction)."""
     if alpha is None or keep is None:

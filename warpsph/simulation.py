@@ -229,6 +229,7 @@ class Simulation:
         x = self.state.x.numpy()
         x[:nf] += jitter_offsets(nf, eps, self.case.dx, seed).astype(x.dtype)
         self.state.x.assign(x)
+        self.x_old.assign(x[:nf])
 
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         s = self.state
@@ -245,6 +246,7 @@ class Simulation:
             raise ValueError("the checkpoint does not match this case (different particle count)")
         s.x.assign(data["x"])
         s.v.assign(data["v"])
+        self.x_old.assign(np.asarray(data["x"])[: s.fluid_count])
         s.p.assign(data["p"])
         s.rho.assign(data["rho"])
         self.p_host = np.array(data["p_host"], dtype=np.float64)
