@@ -398,7 +398,8 @@ def test_rate_reprojection_takes_the_old_velocity_where_it_was():
     that divergence as the particles move to r* (the flow's own pressure source: -grad u : grad u^T in the continuum)
     is projected whole at every step size: b = b_step(u* at r*) - keep b_step(u^n at r^n), with this step's volumes.
     "rate_at_predicted" (sessions 8-21) measured it at r*, so at a share gamma a persistent divergence of about
-    (1 - gamma) dt_ref times that source was left in the flow (docs/validation.md section 8). A periodic box, no walls."""
+    (1 - gamma) dt_ref times that source was left in the flow (docs/validation.md section 8.1). A periodic box, no walls;
+    the share's divergence is also checked against a numpy sum over every pair at the positions named."""
     rng = np.random.default_rng(11)
     case = dict(domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]})
     for mode in ("rate", "rate_at_predicted"):
@@ -432,6 +433,26 @@ def test_rate_reprojection_takes_the_old_velocity_where_it_was():
         moved = keep * (rhs(x_old, zero, u_old, 0.0) - rhs(x_star, zero, u_old, 0.0))
         assert np.abs(moved).max() > 0.05 * np.abs(expect).max()  # the move changes u^n's divergence here
         assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max()), mode
+        # independently, in numpy: the share's divergence is sum_b V_b (u_b - u_a) . grad_a W at the positions named
+        vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
+        div = (b - rhs(x_star, zero, u_old + inc, 0.0)) * dt / (vol * keep)  # b = -V (div u* - keep div u^n) / dt
+        assert np.allclose(div, _numpy_divergence(at[:nf], u_old, vol, sim.params.h), rtol=1e-3,
+                           atol=1e-3 * np.abs(div).max()), mode
+
+
+def _numpy_divergence(x, u, vol, h):
+    """sum_b V_b (u_b - u_a) . grad_a W_ab (quintic spline, support 3h) over every pair in the periodic unit box."""
+    x, u = x.astype(np.float64), u.astype(np.float64)
+    r = x[:, None, :] - x[None, :, :]
+    r -= np.round(r)  # the nearest image
+    d = np.linalg.norm(r, axis=2)
+    q = d / h
+    dw = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
+    dw *= 7.0 / (478.0 * np.pi * h ** 3)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        g = np.where((d > 0)[..., None], r * (dw / d)[..., None], 0.0)
+    du = u[None, :, :] - u[:, None, :]
+    return np.einsum("b,abk,abk->a", vol, du, g)
 
 
 def test_density_relaxation_without_any_step_bound_keeps_alpha():
