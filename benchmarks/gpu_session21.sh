@@ -3,6 +3,7 @@
 # per-step checks, the Poiseuille case and the two-phase step; (2) the Poiseuille start-up at 80 across on CUDA with the
 # plain sum, solver.compensated and solver.laplacian_correction, against their CPU numbers (docs/validation.md section 9:
 # L-inf / u_max at tau = 0.225 0.0386 / 0.0362 / 0.0083 %), metrics under $OUT/<tag>/.
+# (3) the Taylor-Green vortex at half the step under both rate forms (session 22).
 # Usage (after the two set-up calls of ../shared/device/README.md): DEADLINE=540 bash benchmarks/gpu_session21.sh
 . "$(dirname "$0")/gpu_stage.sh"
 stage 300 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_poiseuille.py tests/test_couette.py \
@@ -14,4 +15,12 @@ for spec in plain:- comp:solver.compensated=true lap:solver.laplacian_correction
     --out "$W/pois80_$tag"
   mkdir -p "$OUT/pois80_$tag" && cp "$W/pois80_$tag"/{metrics.csv,resolved.toml,run.log} "$OUT/pois80_$tag/" 2>/dev/null
   tail -n 1 "$W/pois80_$tag/metrics.csv" | awk -F, -v t="$tag" '{printf "%s: Linf/u_max %.4f %%\n", t, $4 / 2.5e-5 * 100}'
+done
+# (3, session 22) the rate form's share of u^n at r^n on CUDA: the Taylor-Green vortex at 50 across and half the default step
+# (CPU: L1/U at t = 2 s 0.305 % under "rate", 2.277 % under "rate_at_predicted"; docs/validation.md section 8.1)
+for m in rate rate_at_predicted; do
+  stage 60 python3 -m warpsph run cases/taylor_green.toml --dx 0.02 --set seed=0 --set solver.dt_max=0.0025 \
+    --set solver.reprojection=$m --device cuda --no-vtk --quiet --out "$W/tg50_half_$m"
+  mkdir -p "$OUT/tg50_half_$m" && cp "$W/tg50_half_$m"/{metrics.csv,resolved.toml,run.log} "$OUT/tg50_half_$m/" 2>/dev/null
+  tail -n 1 "$W/tg50_half_$m/metrics.csv" | awk -F, -v t="$m" '{printf "%s: L1/U %.3f %%\n", t, $3 / $5 * 100}'
 done
