@@ -13,7 +13,7 @@ fi
 # in $W/<tag> (metrics and log under $OUT/<tag>/). The quarter-step TC1 1/160 run made to t = 1 s on the CPU (docs/validation.md 2.17):
 #   RESUME="cap160:benchmarks/results/runs_2026-12-18c/cap160_to_t1:1/160:solver.capillary=0.0625" DEADLINE=540 bash benchmarks/gpu_session17.sh
 # (that run's first second used the rate form of sessions 8-21; a resume since session 22 continues under the new "rate",
-# which at 1/160 and this step follows it within 0.021 % in v_c to t = 0.8 s: docs/validation.md 2.17, 8.1)
+# which at 1/160 and this step follows it within 0.022 % in v_c to t = 0.9 s: docs/validation.md 2.17, 8.1)
 for r in ${RESUME:-}; do
   IFS=: read -r tag src dx sets <<< "$r"
   [ -d "$W/$tag" ] || cp -r "$src" "$W/$tag"
