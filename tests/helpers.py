@@ -1,6 +1,15 @@
-"""Small cases built in code for the unit tests."""
+"""Small cases built in code for the unit tests, and a numpy copy of the kernel's derivative."""
+
+import numpy as np
 
 from warpsph.config import case_from_dict
+
+
+def dw_quintic_np(r, h):
+    """dW/dr of the quintic spline (support 3h, 2D), numpy copy of warpsph.kernels.dw_quintic [1/m^3]."""
+    q = r / h
+    d = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
+    return 7.0 / (478.0 * np.pi * h**3) * d
 
 
 def box_case(**over):

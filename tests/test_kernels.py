@@ -79,12 +79,8 @@ def test_gradient_consistency(device):
 
 def test_viscous_stability_limit_of_the_lattice_laplacian():
     """config.VISC_STABLE is below 2 / (lambda_max h^2) of Morris' Laplacian on a lattice (forward Euler)."""
+    from helpers import dw_quintic_np as dw
     from warpsph.config import VISC_STABLE
-
-    def dw(r, h):  # dW/dr of the quintic spline, numpy copy of kernels.dw_quintic
-        q = r / h
-        d = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
-        return 7.0 / (478.0 * np.pi * h**3) * d
 
     for hf in (0.9, 1.0, 1.5, 2.0):
         h, n = hf, 7

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from helpers import box_case
+from helpers import box_case, dw_quintic_np
 from warpsph.integrator import assemble_ppe, correct_velocities, solve_ppe, update_density
 from warpsph.projection import compute_divergence
 from warpsph.simulation import Simulation
@@ -446,9 +446,7 @@ def _numpy_divergence(x, u, vol, h):
     r = x[:, None, :] - x[None, :, :]
     r -= np.round(r)  # the nearest image
     d = np.linalg.norm(r, axis=2)
-    q = d / h
-    dw = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
-    dw *= 7.0 / (478.0 * np.pi * h ** 3)
+    dw = dw_quintic_np(d, h)
     with np.errstate(invalid="ignore", divide="ignore"):
         g = np.where((d > 0)[..., None], r * (dw / d)[..., None], 0.0)
     du = u[None, :, :] - u[:, None, :]
