@@ -57,6 +57,10 @@ def test_unknown_key_named(bad, key):
     ({"walls": {"top": {"type": "sticky"}}}, "walls.top.type"),
     ({"walls": {"front": {}}}, "walls.front"),
     ({"walls": {"top": {"velocity": [0.0, 1.0]}}}, "walls.top.velocity"),
+    ({"walls": {"top": {"type": "free-slip", "velocity": [1.0, 0.0]}}}, "walls.top.velocity"),
+    ({"surface_tension": {"sigma": 1.0}, "phase": [{"name": "a", "rho0": 1}, {"name": "b", "rho0": 2, "fill": {"circle": {
+        "center": [0.3, 0.5], "radius": 0.1}}}, {"name": "c", "rho0": 3, "fill": {"circle": {"center": [0.7, 0.5], "radius": 0.1}}}]},
+     "surface_tension"),
     ({"phase": [{"name": "a", "rho0": 1}, {"name": "a", "rho0": 2, "fill": {"circle": {"center": [0.5, 0.5], "radius": 0.1}}}]}, "phase[1].name"),
     ({"phase": [{"name": "a", "rho0": -1}]}, "phase[0].rho0"),
     ({"phase": [{"name": "a", "rho0": 1, "fill": {"circle": {"center": [5, 5], "radius": 0.1}}}]}, "phase[0].fill.circle.center"),

@@ -79,3 +79,36 @@ def test_sigkill_resume_matches_uninterrupted(tmp_path):
     ma = (full / "metrics.csv").read_text()
     mb = (cut / "metrics.csv").read_text()
     assert ma == mb
+
+
+def test_refused_resume_changes_nothing_and_a_cut_checkpoint_is_skipped(tmp_path):
+    """A resume is checked against its checkpoint before anything is written: a t_end before the checkpoint's time, or a
+    checkpoint of another scene (here with the run's resolved.toml gone, so only the particle count can tell), exit 2 with one
+    line and leave resolved.toml as it was; a newest checkpoint cut short (a run killed while writing it) is skipped for the
+    one kept before it, and the resumed run ends where an unbroken one does."""
+    common = ["cases/couette.toml", "--dx", "0.05", "--output-every", "0.1", "--quiet", "--no-vtk"]
+    full, run = tmp_path / "full", tmp_path / "run"
+    assert run_cli("run", *common, "--t-end", "0.6", "--out", str(full)).returncode == 0
+    assert run_cli("run", *common, "--t-end", "0.4", "--out", str(run)).returncode == 0
+    resolved = (run / "resolved.toml").read_text()
+    r = run_cli("run", *common, "--t-end", "0.3", "--out", str(run), "--resume")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    ours = [ln for ln in r.stderr.splitlines() if not ln.startswith("Warp CUDA warning")]  # warp's own, on machines without a GPU
+    assert len(ours) == 1 and "t_end = 0.3 s is before the checkpoint's t = 0.4 s" in ours[0], r.stderr
+    assert (run / "resolved.toml").read_text() == resolved
+    moved = tmp_path / "resolved.toml"
+    (run / "resolved.toml").rename(moved)
+    r = run_cli("run", *common, "--dx", "0.025", "--t-end", "0.6", "--out", str(run), "--resume")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "different particle count" in r.stderr and not (run / "resolved.toml").exists()
+    moved.rename(run / "resolved.toml")
+    cks = sorted((run / "checkpoints").glob("ckpt_*.npz"))
+    assert len(cks) == 2
+    cks[-1].write_bytes(cks[-1].read_bytes()[:1000])  # cut short
+    r = run_cli("run", *common, "--t-end", "0.6", "--out", str(run), "--resume")
+    assert r.returncode == 0, r.stderr
+    assert "cannot be read" in (run / "run.log").read_text()  # the warning (--quiet keeps it off the console)
+    a, b = np.load(full / "final.npz"), np.load(run / "final.npz")
+    for k in ("x", "v", "p", "rho"):
+        assert np.array_equal(a[k], b[k]), k
+    assert (full / "metrics.csv").read_text() == (run / "metrics.csv").read_text()

@@ -35,3 +35,28 @@ def test_cpu_runs_bitwise_identical():
     b = _run(couette_case(dx=0.05), "cpu", steps=5).fields()
     for k in a:
         assert np.array_equal(a[k], b[k]), k
+
+
+def test_disorder_metric_at_the_start_of_a_one_phase_run(device):
+    """The disorder metric at t = 0 (before any step has computed the number density) is finite in a one-phase scene:
+    an evenly spaced box reads a spread of ~0 and a closest pair of 1 dx."""
+    sim = Simulation(box_case(dx=0.05, metrics=["disorder"]), device)
+    m = sim.metrics()
+    assert np.isfinite(m["theta_spread"]) and m["theta_spread"] < 1e-3
+    assert abs(m["min_pair_dx"] - 1.0) < 1e-5
+
+
+def test_lid_driven_cavity_corner(device):
+    """A lid (the top wall moving at 1 m/s) beside stationary side walls: the corner particles belong to both walls, and the
+    PPE's corner condition must ask for no flow through either (walls move only tangentially). When it took the lid's
+    velocity as the corner's, it demanded 1 m/s into the side wall, and at 20 across a particle left the box through
+    the top-right corner at t = 0.19 s. Re = 20 here; the flow must stay below the lid's speed."""
+    case = box_case(dx=0.05, t_end=0.5, nu=0.05, walls={"top": {"velocity": [1.0, 0.0]}}, metrics=["v_max", "disorder"])
+    sim = Simulation(case, device)
+    sim.advance_to(0.5)
+    f = sim.fields()
+    v = f["v"][: sim.state.fluid_count]
+    assert np.all(np.isfinite(v))
+    assert np.linalg.norm(v, axis=1).max() < 1.0
+    m = sim.metrics()
+    assert m["min_pair_dx"] > 0.5

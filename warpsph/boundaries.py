@@ -60,14 +60,17 @@ def wall_pressure_jump(
     Normal to the wall: the Neumann condition dp/dn = rho (u* - v_w).n / dt. Along the wall: the
     hydrostatic estimate dp/dt = rho g.t (as in Adami et al. 2012), so a wall beside a column of
     fluid carries its weight. A corner particle belongs to both walls, so both normal conditions
-    apply: the jump uses the whole vector, -rho_a r_ab . (u*_a - v_w) / dt.
+    apply: the jump uses the whole vector, -rho_a r_ab . u*_a / dt (both walls' normal velocities are 0).
     keep: the share of u^n_a's own relative velocity u^n_a - v_w taken out of u*_a - v_w: 1 - gamma with
     solver.reprojection = "rate" (ppe/assemble.py), 0 with "step".
     """
     du = (u_star_a - vw_b) - keep * (u_old_a - vw_b)
     jump = float(0.0)
     if corner_b != 0:
-        jump = -wp.dot(r_ab, du) * rho_a / dt
+        # walls move only tangentially, so each wall's normal velocity is 0: the corner's too, along both normals. (Its
+        # v_w, the top or bottom wall's tangential velocity, is the side wall's normal one; with it a moving lid beside a
+        # side wall demanded a flow into that wall, and a lid-driven cavity blew up at its corner.)
+        jump = -wp.dot(r_ab, u_star_a - keep * u_old_a) * rho_a / dt
     else:
         rn = wp.dot(r_ab, n_b)
         jump = -rn * rho_a * wp.dot(du, n_b) / dt - rho_a * (wp.dot(g, r_ab) - wp.dot(g, n_b) * rn)

@@ -118,7 +118,12 @@ def cmd_run(args) -> int:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     writer.device = sim.device
-    writer.start(sim)
+    try:
+        writer.start(sim)
+    except OutputError as e:
+        writer.close()
+        print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
     log.info("warpsph run %s: %d fluid + %d wall particles, dx = %g m, h = %g m, device %s, out %s",
              case.name, sim.state.fluid_count, sim.state.wall_count, case.dx, case.h, sim.device, out)
     progress = Progress(case.t_end, quiet=args.quiet, every_s=case.output.progress_every)

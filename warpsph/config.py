@@ -444,6 +444,9 @@ def validate(case: Case) -> Case:
         _finite_vec(f"walls.{side}.velocity", wall.velocity)
         if wall.velocity[axis] != 0.0:
             _fail(f"walls.{side}.velocity", "walls move only tangentially; the normal component must be 0")
+        if wall.type == "free-slip" and any(c != 0.0 for c in wall.velocity):
+            _fail(f"walls.{side}.velocity", "a free-slip wall exerts no tangential stress, so its tangential velocity would "
+                                            "do nothing; make it no-slip to drive the flow")
     # phases
     if not case.phases:
         _fail("phase", "at least one [[phase]] is needed")
@@ -474,6 +477,11 @@ def validate(case: Case) -> Case:
             _fail("surface_tension.curvature", f'must be "particle" or "interface", got {case.surface_tension.curvature!r}')
         if len(case.phases) < 2 and case.surface_tension.sigma > 0:
             _fail("surface_tension", "needs at least two phases (an interface)")
+        if len(case.phases) > 2 and case.surface_tension.sigma > 0:
+            # the colour function is 1 in the heaviest phase and 0 elsewhere (surface_tension.Interface): an interface
+            # between two other phases would carry no tension
+            _fail("surface_tension", f"supports two phases, got {len(case.phases)}: one sigma and one colour function "
+                                     "(the heaviest phase against the rest) cannot give every interface its tension")
     _non_negative("shifting.coefficient", case.shifting.coefficient)
     if not 0.0 <= case.shifting.interface_factor <= 1.0:
         _fail("shifting.interface_factor", f"must lie in [0, 1], got {case.shifting.interface_factor:g}")

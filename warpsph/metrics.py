@@ -177,6 +177,8 @@ def closest_pair(x: np.ndarray) -> float:
 
 def disorder(sim, f) -> dict[str, float]:
     """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density."""
+    if sim.steps == 0:  # before the first step a one-phase scene has computed no number density yet
+        sim.refresh_diagnostics()
     theta = sim.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
     return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 

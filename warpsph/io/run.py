@@ -14,6 +14,7 @@ import os
 import platform
 from datetime import datetime, timezone
 import subprocess
+import zipfile
 import tomllib
 from pathlib import Path
 
@@ -210,9 +211,9 @@ class RunWriter:
             self._handler = logging.FileHandler(self.out / "run.log", mode="a" if self.resume else "w")
             self._handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
             logging.getLogger("warpsph").addHandler(self._handler)
-        atomic_write_text(self.out / "resolved.toml", resolved_toml(self.case, self.device))
-        if self.resume:
+        if self.resume:  # restored (and checked) before resolved.toml is rewritten, so a refused resume changes nothing
             self._restore(sim)
+        atomic_write_text(self.out / "resolved.toml", resolved_toml(self.case, self.device))
 
     def close(self) -> None:
         if self._handler is not None:
@@ -268,9 +269,31 @@ class RunWriter:
         return files[-1] if files else None
 
     def _restore(self, sim) -> None:
-        path = self.latest_checkpoint()
-        data = np.load(path)
-        sim.restore_checkpoint(data)
+        """Restore the newest readable checkpoint (an unreadable one, e.g. cut short by a killed run, is skipped with a
+        warning for the one kept before it). Refused, naming the reason: a checkpoint of another scene (particle count),
+        or a t_end before the checkpoint's time."""
+        files = sorted((self.out / "checkpoints").glob("ckpt_*.npz"))[::-1]
+        data = path = None
+        for path in files:
+            try:
+                with np.load(path) as z:
+                    data = {k: z[k] for k in z.files}
+                for key in ("t", "x", "fluid_count", "n_rows", "n_frames"):
+                    data[key]  # noqa: B018 (a checkpoint without them is not one)
+                break
+            except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+                log.warning("--resume: %s cannot be read (%s); trying the one before it", path.name, err)
+                data = None
+        if data is None:
+            raise OutputError(f"--resume: no readable checkpoint in {self.out / 'checkpoints'}")
+        t_ckpt = float(data["t"])
+        if self.case.t_end < t_ckpt - 1e-12:
+            raise OutputError(f"--resume: t_end = {self.case.t_end:g} s is before the checkpoint's t = {t_ckpt:g} s ({path.name}); "
+                              "give a later t_end")
+        try:
+            sim.restore_checkpoint(data)
+        except ValueError as err:
+            raise OutputError(f"--resume: {path.name}: {err}") from None
         n_rows, n_frames = int(data["n_rows"]), int(data["n_frames"])
         if (self.out / "metrics.csv").exists():
             with open(self.out / "metrics.csv") as f:
