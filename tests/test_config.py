@@ -68,6 +68,9 @@ def test_unknown_key_named(bad, key):
     ({"solver": {"ppe_amg": "gmres"}}, "solver.ppe_amg"),
     ({"solver": {"reprojection": "always"}}, "solver.reprojection"),
     ({"solver": {"divergence": "sum"}}, "solver.divergence"),
+    ({"solver": {"hydrostatic": "partial"}}, "solver.hydrostatic"),
+    ({"solver": {"hydrostatic": "split"}, "phase": [{"name": "a", "rho0": 1}, {"name": "b", "rho0": 2, "fill": {"circle": {
+        "center": [0.5, 0.5], "radius": 0.1}}}]}, "solver.hydrostatic"),
     ({"solver": {"density_relaxation_form": "pressure"}}, "solver.density_relaxation_form"),
     ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
     ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517

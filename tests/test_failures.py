@@ -18,8 +18,9 @@ def run_cli(*args, **kw):
 
 
 @pytest.mark.parametrize("sets, expect", [
-    # a body-force step 200x its limit (solver.visc above its stability limit is refused at load instead)
-    (["gravity=[0.0, -1e5]", "solver.force=50", "t_end=0.5"], ("outside the fluid box", "non-finite")),
+    # a body-force step 200x its limit (solver.visc above its stability limit is refused at load instead); "full", since
+    # under the one-fluid default "split" gravity across the channel is pressure alone and moves nothing
+    (["gravity=[0.0, -1e5]", "solver.force=50", "t_end=0.5", 'solver.hydrostatic="full"'], ("outside the fluid box", "non-finite")),
     (["solver.ppe_maxiter=1", "solver.ppe_tol=1e-14", "solver.ppe_precond=\"jacobi\""], ("PPE did not reach",)),
     (["solver.dt_min=1.0"], ("fell below solver.dt_min",)),
 ])
@@ -38,11 +39,12 @@ def test_blow_up_reported(tmp_path, sets, expect):
 
 
 def test_particle_through_wall_reported(tmp_path):
-    """A tank under a huge body force with an oversized step pushes particles through the floor: exit 3, 'outside'."""
+    """A tank under a huge body force with an oversized step pushes particles through the floor: exit 3, 'outside'. (With
+    the gravity on the particles, solver.hydrostatic = "full": under the one-fluid default the tank stays at rest.)"""
     case = tmp_path / "tank.toml"
     case.write_text('name = "tank"\ndx = 0.05\nt_end = 1.0\ngravity = [0.0, -1e4]\nnu = 1e-6\n'
                     'domain = { lower = [0.0, 0.0], upper = [1.0, 1.0] }\nshifting = { enabled = false }\n'
-                    'solver = { force = 20.0, dt_max = 0.05 }\n')
+                    'solver = { force = 20.0, dt_max = 0.05, hydrostatic = "full" }\n')
     r = run_cli("run", str(case), "--out", str(tmp_path / "o"), "--quiet")
     assert r.returncode == 3, r.stderr
     assert ("outside the fluid box" in r.stderr) or ("non-finite" in r.stderr) or ("PPE" in r.stderr)

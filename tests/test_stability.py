@@ -178,3 +178,56 @@ def test_taylor_green_lattice_start_clusters_loudly(caplog):
         e_jitter = _taylor_green(0.05)
     assert not any("clustering" in r.message or "void" in r.message for r in caplog.records)
     assert e_jitter < 0.02
+
+
+def _tank(hydrostatic=None, layers=False, t_end=1.25):
+    """A closed 1.6 x 0.9 m tank of water at rest (nu = 1e-3, g = 9.81, dx = 0.025); with ``layers`` the water lies
+    under 0.6 m of a lighter fluid (rho 800)."""
+    from helpers import box_case
+
+    phases = [{"name": "water", "rho0": 1000.0, "fill": "remaining"}]
+    if layers:
+        phases = [{"name": "light", "rho0": 800.0, "fill": "remaining"},
+                  {"name": "water", "rho0": 1000.0, "fill": {"box": {"lower": [0.0, 0.0], "upper": [1.6, 0.3]}}}]
+    over = {"solver": {"hydrostatic": hydrostatic}} if hydrostatic else {}
+    return box_case(dx=0.025, t_end=t_end, nu=1e-3, gravity=[0.0, -9.81], domain={"lower": [0.0, 0.0], "upper": [1.6, 0.9]},
+                    phase=phases, metrics=["v_max", "compressive"], output={"every": 0.05}, **over)
+
+
+def test_tank_at_rest_stays_at_rest(caplog):
+    """docs/stability.md section 10. With the gravity on the particles (solver.hydrostatic = "full", the seed's form) the
+    approximate projection leaves a residue that a compressive mode of whole rows feeds on: the tank's largest speed grew
+    from 4e-4 m/s at 0.25 s to 0.032 m/s at 1.25 s (and voids opened by 2 s), and the run warns that the velocity is mostly
+    compression. Under the one-fluid default ("split") the PPE carries only the dynamic pressure: the tank stays at rest
+    to the last bit, and the pressure written out is the hydrostatic one."""
+    import logging
+
+    caplog.set_level(logging.WARNING, logger="warpsph")
+    full = Simulation(_tank("full"), "cpu")
+    full.run()
+    assert full.metrics()["v_max"] > 0.01
+    assert any("mostly compression" in r.message for r in caplog.records)
+    caplog.clear()
+    split = Simulation(_tank(), "cpu")
+    assert split.case.solver.hydrostatic == "split"
+    split.run()
+    f = split.fields()
+    fl = f["tag"] == 0
+    assert np.abs(f["v"][fl]).max() == 0.0
+    assert not any("mostly compression" in r.message for r in caplog.records)
+    fit = np.linalg.lstsq(np.c_[f["x"][fl], np.ones(fl.sum())], f["p"][fl], rcond=None)[0]
+    assert abs(fit[1] / (-1000.0 * 9.81) - 1.0) < 1e-5 and abs(fit[0]) < 1e-3
+
+
+def test_stable_layers_warn_of_compression(caplog):
+    """docs/stability.md section 10, a limit: two layers at rest, water under a lighter fluid (rho 800), grow the same mode
+    from the interface (the pair-mean density cannot balance the hydrostatic pressure for pairs the interface does not
+    bisect: 0.5-0.7 % of g dt after the first step in the rows beside it). The run must say so before it has moved far:
+    the warning comes by t = 0.5 s, while the largest speed is still below 0.05 m/s."""
+    import logging
+
+    caplog.set_level(logging.WARNING, logger="warpsph")
+    sim = Simulation(_tank(layers=True, t_end=0.5), "cpu")
+    sim.run()
+    assert any("mostly compression" in r.message for r in caplog.records)
+    assert sim.metrics()["v_max"] < 0.05

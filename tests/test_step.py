@@ -51,7 +51,7 @@ def test_lid_driven_cavity_corner(device):
     PPE's corner condition must ask for no flow through either (walls move only tangentially). When it took the lid's
     velocity as the corner's, it demanded 1 m/s into the side wall, and at 20 across a particle left the box through
     the top-right corner at t = 0.19 s. Re = 20 here; the flow must stay below the lid's speed."""
-    case = box_case(dx=0.05, t_end=0.5, nu=0.05, walls={"top": {"velocity": [1.0, 0.0]}}, metrics=["v_max", "disorder"])
+    case = box_case(dx=0.05, t_end=0.5, nu=0.05, walls={"top": {"velocity": [1.0, 0.0]}}, metrics=["v_max", "disorder", "compressive"])
     sim = Simulation(case, device)
     sim.advance_to(0.5)
     f = sim.fields()
@@ -60,3 +60,4 @@ def test_lid_driven_cavity_corner(device):
     assert np.linalg.norm(v, axis=1).max() < 1.0
     m = sim.metrics()
     assert m["min_pair_dx"] > 0.5
+    assert m["div_share"] < 0.2  # an incompressible flow: little of its velocity gradient is compression

@@ -48,7 +48,7 @@ class CaseError(ValueError):
 WALL_SIDES = ("bottom", "top", "left", "right")
 WALL_TYPES = ("no-slip", "free-slip")
 METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "deformation", "disorder", "net_flux",
-           "velocity_error")
+           "velocity_error", "compressive")
 PRESSURE_GAUGES = ("mean",)
 PPE_SOLVERS = ("rs", "sa")
 REPROJECTIONS = ("rate", "rate_at_predicted", "step")
@@ -194,6 +194,12 @@ class Solver:
     # exact for quadratic fields on any arrangement (docs/method.md, "Viscous term"); on the start lattice at h = dx the plain
     # sum makes nu 6.0e-4 too high, the floor of the Poiseuille start-up (docs/validation.md section 9). An option.
     laplacian_correction: bool = False
+    # how gravity along wall-bounded directions enters (docs/method.md, "Hydrostatic split"): "full" (the seed: the body force
+    # g on every particle, the PPE carrying the whole hydrostatic pressure) or "split", one fluid only (the PPE solves for
+    # p - rho0 g_w.x and the particles feel only g along the periodic directions, g_p: the same equations in the continuum,
+    # where a closed direction's gravity is balanced by pressure alone). Unset: "split" for one fluid (a tank of water at rest
+    # grew a compressive mode under "full" until voids opened: docs/stability.md section 10), "full" for several
+    hydrostatic: str | None = None
     beta_max: float = 10.0  # cap on Morris' ghost-velocity factor 1 + d_B/d_A (1.5 costs ~30x accuracy)
     ppe_tol: float = 1e-8  # relative residual ||b - A p|| / ||b|| of the PPE
     ppe_maxiter: int = 200  # CG iterations before the solve counts as failed
@@ -406,6 +412,13 @@ def validate(case: Case) -> Case:
         _fail("solver.density_relaxation_form", f'must be "velocity" or "position", got {s.density_relaxation_form!r}')
     if s.reprojection not in REPROJECTIONS:
         _fail("solver.reprojection", f'must be "rate", "rate_at_predicted" or "step", got {s.reprojection!r}')
+    if s.hydrostatic is not None and s.hydrostatic not in ("full", "split"):
+        _fail("solver.hydrostatic", f'must be "full" or "split", got {s.hydrostatic!r}')
+    if s.hydrostatic == "split" and len(case.phases) > 1:
+        # with the lighter phase's buoyancy as a body force the force jumps at the interface where the pair-mean pressure
+        # gradient cannot: two stable layers (rho 1000 under 800) blew up at t = 0.57 s, against 1.4 s with "full"
+        _fail("solver.hydrostatic", '"split" is for one fluid; with several phases it made a stable two-layer stratification '
+                                    'blow up sooner than "full" (docs/stability.md section 10)')
     if s.divergence not in ("difference", "renormalised", "compatible"):
         _fail("solver.divergence", f'must be "difference", "renormalised" or "compatible", got {s.divergence!r}')
     if s.viscosity_mean not in ("harmonic", "arithmetic"):
@@ -505,6 +518,9 @@ def validate(case: Case) -> Case:
     st = case.surface_tension
     if st is not None and st.force == "auto":  # resolved here, so resolved.toml names the form that ran
         case = dataclasses.replace(case, surface_tension=dataclasses.replace(st, force=csf_auto_force(case)))
+    if case.solver.hydrostatic is None:  # resolved here, so resolved.toml names the form that ran
+        case = dataclasses.replace(case, solver=dataclasses.replace(
+            case.solver, hydrostatic="split" if len(case.phases) == 1 else "full"))
     if case.solver.density_relaxation is None:  # resolved here, so resolved.toml names the value that ran
         case = dataclasses.replace(case, solver=dataclasses.replace(case.solver, density_relaxation=density_relaxation(case)))
     return case
@@ -516,6 +532,29 @@ def validate(case: Case) -> Case:
 # surface tension it was not needed, and with shifting on it cost Couette accuracy at 80 across (0.061 % -> 0.52 %):
 # docs/stability.md section 7.
 DENSITY_RELAX_CSF = 0.01
+
+
+def body_accelerations(case: "Case") -> tuple[tuple[float, float], ...]:
+    """Each phase's body acceleration [m/s^2] under solver.hydrostatic (docs/method.md, "Hydrostatic split"). "full": the
+    case's gravity g. "split": g_p + (1 - rho_ref / rho0) g_w, where g_w is g along the directions closed by walls, g_p
+    along the periodic ones (a periodic pressure cannot balance it: Poiseuille's drive) and rho_ref the largest phase
+    density; the PPE's pressure is then p - rho_ref g_w . x. One fluid under "split" has g_p only."""
+    g = case.gravity
+    if case.solver.hydrostatic != "split":
+        return tuple((float(g[0]), float(g[1])) for _ in case.phases)
+    per = case.domain.periodic
+    gp = tuple(g[k] if per[k] else 0.0 for k in range(2))
+    gw = tuple(0.0 if per[k] else g[k] for k in range(2))
+    rho_ref = max(ph.rho0 for ph in case.phases)
+    return tuple(tuple(float(gp[k] + (1.0 - rho_ref / ph.rho0) * gw[k]) for k in range(2)) for ph in case.phases)
+
+
+def hydrostatic_part(case: "Case") -> tuple[float, tuple[float, float]]:
+    """(rho_ref, g_w): the pressure solve leaves out rho_ref g_w . x (solver.hydrostatic = "split"); (0, (0, 0)) otherwise."""
+    if case.solver.hydrostatic != "split":
+        return 0.0, (0.0, 0.0)
+    per = case.domain.periodic
+    return max(ph.rho0 for ph in case.phases), tuple(0.0 if per[k] else float(case.gravity[k]) for k in range(2))
 
 
 def density_relaxation(case: "Case") -> float:

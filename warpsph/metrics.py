@@ -9,7 +9,9 @@ import numpy as np
 import warp as wp
 
 from .analytic import couette_antisymmetric
-from .kernels import w_quintic
+from .kernels import grad_w_quintic, w_quintic
+from .neighbors import pair_vector
+from .state import TAG_FLUID, SphParams
 
 
 def kinetic_energy(sim, f) -> dict[str, float]:
@@ -183,6 +185,58 @@ def disorder(sim, f) -> dict[str, float]:
     return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 
 
+@wp.kernel
+def _velocity_gradient(x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), theta: wp.array(dtype=float),
+                       tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32), nbr: wp.array(dtype=wp.int32),
+                       prm: SphParams, div: wp.array(dtype=float), grad2: wp.array(dtype=float)):
+    """Difference-form grad u over fluid neighbours (the PPE source's operator): its trace div u [1/s] and |grad u|^2 [1/s^2]."""
+    i = wp.tid()
+    gx = wp.vec2(0.0, 0.0)
+    gy = wp.vec2(0.0, 0.0)
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID:
+            r = pair_vector(x[i], x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0:
+                gw = grad_w_quintic(r, rr, prm.h) / theta[j]
+                du = v[j] - v[i]
+                gx += du[0] * gw
+                gy += du[1] * gw
+    div[i] = gx[0] + gy[1]
+    grad2[i] = wp.dot(gx, gx) + wp.dot(gy, gy)
+
+
+def compressive(sim, f=None) -> dict[str, float]:
+    """How much of the velocity gradient is compression: rms(div u) / rms(|grad u|) over the fluid particles at least the
+    kernel's support from every wall (``div_share``; 0 for a divergence-free field, 1 for a purely compressive one such as
+    u = u(y) e_y), and rms(div u) times the last step, the volume change per step it makes (``div_strain``).
+
+    An incompressible flow keeps div_share small (measured at the end of runs: 0.02 for the Taylor-Green vortex at 50
+    across, 0.07 for Hysing TC1 at 1/40, 0.02 for a lid-driven cavity). Near 1 the projection is not holding the flow
+    incompressible: layers of fluid moving up and down as wholes, as in the stably stratified layers of
+    docs/stability.md section 10. Simulation.check_compressive warns on it."""
+    sim.refresh_diagnostics()
+    s, nf, nl = sim.state, sim.state.fluid_count, sim.neighbors
+    div = wp.zeros(nf, dtype=float, device=sim.device)
+    grad2 = wp.zeros(nf, dtype=float, device=sim.device)
+    wp.launch(_velocity_gradient, dim=nf, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+              outputs=[div, grad2], device=sim.device)
+    x = s.x.numpy()[:nf]
+    d = sim.case.domain
+    keep = np.ones(nf, bool)
+    reach = 3.0 * sim.case.h
+    for k in range(2):
+        if not d.periodic[k]:
+            keep &= (x[:, k] > d.lower[k] + reach) & (x[:, k] < d.upper[k] - reach)
+    dv, g2 = div.numpy()[keep].astype(np.float64), grad2.numpy()[keep].astype(np.float64)
+    if not len(dv):
+        return {"div_share": float("nan"), "div_strain": float("nan")}
+    rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
+    dt = sim.last_report.dt if sim.last_report is not None else 0.0
+    return {"div_share": float(rms_div / rms_grad) if rms_grad > 0 else 0.0, "div_strain": float(rms_div * dt)}
+
+
 def net_flux(sim, f) -> dict[str, float]:
     """The fluid's volume-averaged velocity sum_a V_a u_a / sum_a V_a [m/s] (V_a = m_a / rho0 of its phase).
 
@@ -224,6 +278,7 @@ REGISTRY = {
     "y_tip": y_tip,
     "deformation": deformation,
     "disorder": disorder,
+    "compressive": compressive,
     "net_flux": net_flux,
     "kinetic_energy": kinetic_energy,
     "v_max": v_max,

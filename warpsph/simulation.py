@@ -16,7 +16,7 @@ import warp as wp
 
 from . import metrics as metrics_mod
 from .cases import build_particles, jitter_offsets
-from .config import Case, density_relaxation, velocity_expressions
+from .config import Case, body_accelerations, density_relaxation, hydrostatic_part, velocity_expressions
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler, PPESystem
@@ -30,6 +30,8 @@ from .timestep import BAD_NONFINITE, TimeStepper
 log = logging.getLogger("warpsph")
 ORDER_WARN = 0.25  # closest fluid pair / dx below which a run warns of particle clustering
 VOID_WARN = 0.65  # smallest fluid number density / the lattice's below which a run warns that a void is opening
+COMPRESSIVE_SHARE_WARN = 0.5  # rms div u / rms |grad u| (metrics.compressive) above which, with the next, a run warns
+COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change per step that the compression must exceed
 
 
 def land_step(dt: float, remaining: float) -> float:
@@ -83,6 +85,11 @@ class Simulation:
         dev = self.device
         n = self.state.particle_count
         self.phase_mu = wp.array(np.array([case.phase_mu(ph) for ph in case.phases], np.float32), dtype=float, device=dev)
+        # each particle's body acceleration (gravity, less its hydrostatic part under solver.hydrostatic = "split") [m/s^2]
+        acc = np.zeros((n, 2), np.float32)
+        acc[:nf] = np.array(body_accelerations(case), np.float32)[arrays["phase"][:nf]]
+        self.g_body = wp.array(acc, dtype=wp.vec2, device=dev)
+        self.hydrostatic = hydrostatic_part(case)
         self.theta = wp.zeros(n, dtype=float, device=dev)
         self.r2_closest = wp.zeros(n, dtype=float, device=dev)  # squared distance to the closest fluid neighbour [m^2]
         # solver.compensated: the low float32 parts of u and r (u = v + v_lo, r = x + x_lo) and the two velocity updates'
@@ -109,7 +116,7 @@ class Simulation:
         backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if self.device.startswith("cuda") else "host")
         graph = s.ppe_graph and self.device.startswith("cuda")
         self.assembler = PPEAssembler(nf, dev, renormalised=s.divergence == "renormalised", compatible=s.divergence == "compatible",
-                                      psi_backend=backend, graph=graph)
+                                      psi_backend=backend, graph=graph, g_body=self.g_body)
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
@@ -144,6 +151,7 @@ class Simulation:
         self.steps = 0
         self.last_report: StepReport | None = None
         self._order_warned = float("inf")
+        self._compressive_warned = 0.0
         self._void_warned = 1.0
         self.u_max = float(np.sqrt((arrays["v"][:nf] ** 2).sum(axis=1).max()))  # the first step's CFL sees the initial field
         self.exact_velocity = (velocity_expressions("exact_velocity", case.exact_velocity, ("x", "y", "t"))
@@ -170,8 +178,16 @@ class Simulation:
 
     # ---------------------------------------------------------------------------------------------
     def fields(self) -> dict[str, np.ndarray]:
-        """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls)."""
-        return self.state.numpy()
+        """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls). p is the whole pressure: under
+        solver.hydrostatic = "split" the solved p plus rho_ref g_w . (x - the fluid's mean position), which keeps the
+        gauge (the fluid's volume-mean pressure zero; equal particle volumes)."""
+        f = self.state.numpy()
+        rho_ref, gw = self.hydrostatic
+        if rho_ref > 0.0 and any(gw):
+            nf = self.state.fluid_count
+            x = f["x"][:nf]
+            f["p"][:nf] += rho_ref * ((x - x.mean(axis=0)) @ np.array(gw))
+        return f
 
     def frame_fields(self) -> dict[str, np.ndarray]:
         """Fields written to a VTK frame (the phase colour is added by the two-phase module)."""
@@ -364,6 +380,22 @@ class Simulation:
                         "step may collapse: %s; docs/stability.md section 1", self.t, self.steps, q, hint)
         return q
 
+    def check_compressive(self) -> dict[str, float]:
+        """At each output: warns (once, then each time it grows tenfold) when the velocity is mostly compression
+        (metrics.compressive: div_share above COMPRESSIVE_SHARE_WARN) and that compression changes particle volumes by more
+        than COMPRESSIVE_STRAIN_WARN per step. An incompressible flow keeps div_share at a few hundredths; a fluid at rest
+        carries a compressive residue too small to count (div_strain 4e-5 per step in a 0.9 m deep tank of water at
+        dx = 0.025). Stably stratified layers at low viscosity grow such a mode until voids open (docs/stability.md section 10):
+        the warning comes at t = 0.38 s there, the void stop at 1.26 s."""
+        c = metrics_mod.compressive(self)
+        if c["div_share"] > COMPRESSIVE_SHARE_WARN and c["div_strain"] > max(COMPRESSIVE_STRAIN_WARN, 10.0 * self._compressive_warned):
+            self._compressive_warned = c["div_strain"]
+            log.warning("t = %.4g s (step %d): the velocity is mostly compression (rms div u = %.2f of rms |grad u|, changing "
+                        "particle volumes by %.2g per step): the projection is not holding the flow incompressible and the "
+                        "results are not to be trusted; docs/stability.md section 10", self.t, self.steps, c["div_share"],
+                        c["div_strain"])
+        return c
+
     def check_voids(self, q: float | None = None) -> float:
         """Smallest fluid number density over the lattice's, Theta_a * cell (1 on the start lattice); warns below
         VOID_WARN (then each time it falls another 0.1) and stops the run below solver.void_stop.
@@ -419,6 +451,7 @@ class Simulation:
             self.advance_to(target, on_step=progress)  # checks clustering and voids every step
             if writer is not None:
                 writer.output(self)
+            self.check_compressive()
         wall = time.perf_counter() - t0
         return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device)
 
