@@ -70,3 +70,34 @@ def test_headline_errors_of_an_exact_field(tmp_path):
                                           "0.0,0,0.0,0.0,4.0\n0.1,10,0.01,0.04,2.0\n")
     e = headline_errors(tmp_path)
     assert e["velocity_linf_rel"] == pytest.approx(0.02) and e["velocity_l1_rel"] == pytest.approx(0.005)
+
+
+def test_reference_only_for_its_own_scene(tmp_path):
+    """The bubble and y_tip metrics measure any scene's lightest phase; only the benchmark's own scene is scored and drawn
+    against its reference. The shipped Hysing and Rayleigh-Taylor cases (the dimensionless form too) are recognised; the
+    same parameters with the drop heavy instead of light, another sigma, or a wider box are not. Any run can be plotted:
+    plots/metrics.png draws every metrics.csv column."""
+    import tomllib
+
+    from warpsph.config import load_case
+    from warpsph.io.run import resolved_toml
+    from warpsph.plot import plot_metrics, scene_reference
+
+    cases = Path(__file__).resolve().parents[1] / "cases"
+
+    def ref(name, *sets):
+        return scene_reference(tomllib.loads(resolved_toml(load_case(cases / name, list(sets)), "cpu")))
+
+    assert ref("bubble_hysing_tc1.toml") == "hysing1" and ref("bubble_hysing_tc1_dimensionless.toml") == "hysing1"
+    assert ref("bubble_hysing_tc2.toml") == "hysing2" and ref("rayleigh_taylor.toml") == "rayleigh_taylor"
+    assert ref("bubble_hysing_tc1.toml", "dx=0.05") == "hysing1"  # the resolution is not the scene
+    assert ref("bubble_hysing_tc1.toml", "surface_tension.sigma=10.0") is None
+    assert ref("bubble_hysing_tc1.toml", "domain.upper=[2.0, 2.0]") is None
+    assert ref("bubble_hysing_tc1.toml", "phase.bubble.rho0=1000.0", "phase.liquid.rho0=100.0") is None  # a heavy drop
+    assert ref("rayleigh_taylor.toml", "nu=0.01") is None
+    assert ref("taylor_green.toml") is None
+    m = {"t": [0.0, 1.0], "step": [0, 5], "kinetic_energy": [1.0, 0.5], "v_max": [1.0, 0.7]}
+    import numpy as np
+
+    path = plot_metrics(tmp_path, {k: np.array(v, float) for k, v in m.items()}, {"name": "x", "dx": 0.1})
+    assert path.is_file() and path.name == "metrics.png"

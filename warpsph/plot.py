@@ -3,7 +3,10 @@
 * bubble runs: y_c, v_c and circularity over the MooNMD series (Hysing case 1 or 2, chosen by the
   density ratio), and the final interface over the MooNMD shape at t = 3;
 * Rayleigh-Taylor: y_tip over the Layzer-model curve;
-* Couette: u_x(y) profiles at the output times over the exact series.
+* Couette: u_x(y) profiles at the output times over the exact series;
+* any run: every metrics.csv column against t (plots/metrics.png).
+A reference is drawn only for its own scene (scene_reference): the bubble and y_tip metrics measure any scene's
+lightest phase, and a drop, a wider box or another sigma is not Hysing's benchmark.
 Figures go to RUN/plots/*.png.
 """
 
@@ -52,6 +55,43 @@ def hysing_case_of(resolved: dict) -> int:
     return 2 if len(rho) >= 2 and rho[-1] / rho[0] > 100 else 1
 
 
+def _near(a, b, rel: float = 1e-3) -> bool:
+    a, b = np.atleast_1d(np.asarray(a, float)), np.atleast_1d(np.asarray(b, float))
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rel * np.maximum(np.abs(b), 1e-12) + 1e-12))
+
+
+# the benchmark scenes whose reference data warpsph/data holds: (densities, viscosities as mu or nu, sigma, gravity)
+_HYSING = {1: ((100.0, 1000.0), (1.0, 10.0), 24.5), 2: ((1.0, 1000.0), (0.1, 10.0), 1.96)}
+
+
+def scene_reference(resolved: dict) -> str | None:
+    """Which reference a run's scene is the scene of: "hysing1", "hysing2" (Hysing et al. 2009's test cases: the box
+    [0, 1] x [0, 2], g = 0.98, the densities, viscosities and sigma of the case, the lighter phase a circle of radius 0.25
+    at (0.5, 0.5)), "rayleigh_taylor" (the box, rho 1.8 / 1,
+    nu = 1/420, g = 1), or None. The metrics of any other scene are drawn and scored without a reference (the bubble and
+    y_tip metrics measure any scene's lightest phase, and comparing them with a benchmark it is not would mislead)."""
+    dom = resolved.get("domain", {})
+    if not (_near(dom.get("lower", [0.0, 0.0]), [0.0, 0.0]) and _near(dom.get("upper", [1.0, 1.0]), [1.0, 2.0])):
+        return None
+    phases = resolved.get("phase", [])
+    if len(phases) != 2:
+        return None
+    order = sorted(range(2), key=lambda k: phases[k]["rho0"])
+    rho = [phases[k]["rho0"] for k in order]
+    nu_all = resolved.get("nu")
+    mu = [phases[k].get("mu", None if nu_all is None else nu_all * phases[k]["rho0"]) for k in order]
+    sigma = (resolved.get("surface_tension") or {}).get("sigma", 0.0)
+    g = resolved.get("gravity", [0.0, 0.0])
+    circle = (phases[order[0]].get("fill") or {}).get("circle") if isinstance(phases[order[0]].get("fill"), dict) else None
+    bubble = circle is not None and _near(circle.get("center", []), [0.5, 0.5]) and _near(circle.get("radius", 0.0), 0.25)
+    for k, (r, m, s) in _HYSING.items():
+        if bubble and _near(rho, r) and None not in mu and _near(mu, m) and _near(sigma, s) and _near(g, [0.0, -0.98]):
+            return f"hysing{k}"
+    if _near(rho, [1.0, 1.8]) and nu_all is not None and _near(nu_all, 1.0 / 420.0) and _near(g, [0.0, -1.0]) and not sigma:
+        return "rayleigh_taylor"
+    return None
+
+
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -71,18 +111,21 @@ def _bubble_metrics_figure(runs, path: Path, label) -> Path:
     from .reference import hysing_series
 
     plt = _mpl()
+    scene = scene_reference(runs[0][2])
     case = hysing_case_of(runs[0][2])
-    ref = hysing_series(case)
+    ref = hysing_series(case) if scene in ("hysing1", "hysing2") else None
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
-        ax.plot(ref["t"], ref[key], "k-", lw=2, label=f"MooNMD (Hysing case {case})")
+        if ref is not None:
+            ax.plot(ref["t"], ref[key], "k-", lw=2, label=f"MooNMD (Hysing case {case})")
         for d, m, res in runs:
             ax.plot(m["t"], m[key], "-", lw=1.2, label=label(d, res))
         ax.set_xlabel("t [s]")
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=7)
-    fig.suptitle(f"{runs[0][2].get('name', '')}: rising bubble against the benchmark")
+    fig.suptitle(f"{runs[0][2].get('name', '')}: " + ("rising bubble against the benchmark" if ref is not None else
+                 "the lightest phase (no reference data for this scene)"))
     _save(fig, path)
     plt.close(fig)
     return path
@@ -98,15 +141,17 @@ def _shape_figure(runs, path: Path, label) -> Path | None:
         return None
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(5, 6))
-    ref_pts = hysing_shape(hysing_case_of(runs[0][2]))
-    ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
+    if scene_reference(runs[0][2]) in ("hysing1", "hysing2"):
+        ref_pts = hysing_shape(hysing_case_of(runs[0][2]))
+        ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
     for d, res, (t, lines) in shapes:
         color = None
         for k, ln in enumerate(lines):
             line = ax.plot(ln[:, 0], ln[:, 1], "-", lw=1.0, color=color, label=f"{label(d, res)}, t = {t:.3g}" if k == 0 else None)[0]
             color = line.get_color()
     ax.set_aspect("equal")
-    ax.set_xlim(0, 1)
+    dom = runs[0][2].get("domain", {})
+    ax.set_xlim(dom.get("lower", [0.0])[0], dom.get("upper", [1.0])[0])
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15))
     ax.set_title("bubble shape")
     _save(fig, path)
@@ -119,9 +164,10 @@ def _tip_figure(runs, path: Path, label) -> Path:
     from .reference import layzer_tip
 
     plt = _mpl()
-    ref = layzer_tip()
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
+    if scene_reference(runs[0][2]) == "rayleigh_taylor":
+        ref = layzer_tip()
+        ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
     for d, m, res in runs:
         ax.plot(m["t"], m["y_tip"], "-", lw=1.2, label=label(d, res))
     ax.set_xlabel("t* = t sqrt(g/H)")
@@ -280,6 +326,27 @@ def plot_run(run_dir: Path) -> list[Path]:
         out += plot_rt(run_dir, m, resolved)
     if "couette_linf" in m:
         out += plot_couette(run_dir, m, resolved)
-    if not out:
-        raise PlotError(f"{run_dir}: no metric with reference data (bubble, y_tip, couette_linf) to plot")
-    return out
+    return out + [plot_metrics(run_dir, m, resolved)]
+
+
+def plot_metrics(run_dir: Path, m: dict, resolved: dict) -> Path:
+    """Every column of metrics.csv against t, one panel each (plots/metrics.png): any scene, any metrics."""
+    keys = [k for k in m if k not in ("t", "step")]
+    if not keys:
+        raise PlotError(f"{run_dir}: metrics.csv has no metric columns (the case's metrics list is empty)")
+    plt = _mpl()
+    cols = min(3, len(keys))
+    rows = -(-len(keys) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.2 * rows), squeeze=False)
+    for ax, key in zip(axes.ravel(), keys):
+        ax.plot(m["t"], m[key], "-", lw=1.2)
+        ax.set_title(key, fontsize=9)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(keys):]:
+        ax.set_visible(False)
+    fig.suptitle(f"{resolved.get('name', '')}: metrics.csv, dx = {resolved.get('dx', float('nan')):.4g}")
+    fig.tight_layout()
+    path = _save(fig, Path(run_dir) / "plots" / "metrics.png")
+    plt.close(fig)
+    return path

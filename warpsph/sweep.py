@@ -99,7 +99,7 @@ def _toml(v) -> str:
 
 def headline_errors(run_dir: Path) -> dict[str, float]:
     """The case's headline errors against its reference, from its metrics.csv."""
-    from .plot import hysing_case_of, read_metrics, read_resolved
+    from .plot import hysing_case_of, read_metrics, read_resolved, scene_reference
     from .reference import hysing_scores, layzer_tip
 
     m = read_metrics(run_dir)
@@ -112,11 +112,12 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
         if u > 0:
             out["velocity_linf_rel"] = float(m["velocity_linf"][-1]) / u
             out["velocity_l1_rel"] = float(m["velocity_l1"][-1]) / u
-    if "y_c" in m:
+    scene = scene_reference(res)
+    if "y_c" in m and scene in ("hysing1", "hysing2"):
         s, scores = hysing_scores(m, hysing_case_of(res), t_end=min(3.0, float(m["t"][-1])))
         out.update({k: abs(v) if k.startswith("err_") else v for k, v in scores.items()})
         out.update(s)
-    if "y_tip" in m:
+    if "y_tip" in m and scene == "rayleigh_taylor":
         ref = layzer_tip()
         for tt in (1.0, 2.0, 3.0, 4.0, 5.0):
             if m["t"][-1] >= tt - 1e-9:
@@ -242,28 +243,41 @@ def plot_sweep(sweep_dir: Path) -> list[Path]:
                 if rows[0].get(k) not in (None, "")]
     if not err_keys:
         err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
+    if not err_keys:
+        from .plot import PlotError
+
+        raise PlotError(f"{sweep_dir}: sweep.csv has no error against a reference to chart (the scene has no reference data); "
+                        "its metrics are in each point's metrics.csv (warpsph plot POINT_DIR)")
+    # the grid's keys are sweep.csv's columns before "point": points that differ in a key other than dx get lines of their own
+    cols = list(rows[0])
+    others = [k for k in cols[: cols.index("point")] if k != "dx"] if "point" in cols else []
+    groups = sorted({tuple(r[k] for k in others) for r in rows})
     out = []
     markers = {"cpu": "o", "cuda": "s"}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    for ci, key in enumerate(err_keys):
-        colour = f"C{ci}"
-        have = [r for r in rows if r.get(key) not in ("", None)]
-        for dev in sorted({r["device"] for r in have}):
-            rr = sorted([r for r in have if r["device"] == dev], key=lambda r: -float(r.get("dx", 0) or 0))
-            mk = markers.get(dev.split(":")[0], "^")
-            axes[0].loglog([float(r["wall_s"]) for r in rr], [abs(float(r[key])) for r in rr], mk + "-", color=colour,
-                           label=f"{key} ({dev})")
-        # convergence: every device's points of a key on one line (the resolution decides the error, not the device)
-        if have and "dx" in have[0]:
-            rr = sorted(have, key=lambda r: -float(r["dx"]))
-            dxs = [float(r["dx"]) for r in rr]
-            e = [abs(float(r[key])) for r in rr]
-            label = key
-            if len(rr) >= 2 and e[0] > 0 and e[-1] > 0 and dxs[0] != dxs[-1]:
-                label += f", order {math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]):.2f} (first to last)"
-            axes[1].loglog(dxs, e, "-", color=colour, label=label)
-            for r, x_, y_ in zip(rr, dxs, e):
-                axes[1].loglog([x_], [y_], markers.get(r["device"].split(":")[0], "^"), color=colour)
+    ci = 0
+    for key in err_keys:
+        for grp in groups:
+            colour = f"C{ci % 10}"
+            ci += 1
+            tag = key + (" [" + ", ".join(f"{k}={v}" for k, v in zip(others, grp)) + "]" if len(groups) > 1 else "")
+            have = [r for r in rows if r.get(key) not in ("", None) and tuple(r[k] for k in others) == grp]
+            for dev in sorted({r["device"] for r in have}):
+                rr = sorted([r for r in have if r["device"] == dev], key=lambda r: -float(r.get("dx", 0) or 0))
+                mk = markers.get(dev.split(":")[0], "^")
+                axes[0].loglog([float(r["wall_s"]) for r in rr], [abs(float(r[key])) for r in rr], mk + "-", color=colour,
+                               label=f"{tag} ({dev})")
+            # convergence: every device's points of a key on one line (the resolution decides the error, not the device)
+            if have and "dx" in have[0]:
+                rr = sorted(have, key=lambda r: -float(r["dx"]))
+                dxs = [float(r["dx"]) for r in rr]
+                e = [abs(float(r[key])) for r in rr]
+                label = tag
+                if len(rr) >= 2 and e[0] > 0 and e[-1] > 0 and dxs[0] != dxs[-1]:
+                    label += f", order {math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]):.2f} (first to last)"
+                axes[1].loglog(dxs, e, "-", color=colour, label=label)
+                for r, x_, y_ in zip(rr, dxs, e):
+                    axes[1].loglog([x_], [y_], markers.get(r["device"].split(":")[0], "^"), color=colour)
     axes[0].set_xlabel("wall time [s]")
     axes[0].set_ylabel("|error| (relative)")
     axes[0].set_title("speed vs accuracy")
