@@ -166,3 +166,11 @@ def test_density_relaxation_default_follows_surface_tension():
     assert load_case(root / "couette.toml", ["solver.density_relaxation=0.02"]).solver.density_relaxation == 0.02
     with pytest.raises(CaseError, match="solver.density_relaxation"):
         case_from_dict({**BASE, "solver": {"density_relaxation": 1.5}})
+
+
+def test_top_level_key_below_a_phase_is_explained(tmp_path):
+    """TOML puts every key below a [[phase]] header into that phase: a case key written there is refused with a hint."""
+    p = tmp_path / "c.toml"
+    p.write_text('dx = 0.05\nt_end = 0.1\nnu = 0.01\n[[phase]]\nname = "a"\nrho0 = 1.0\ngravity = [0.0, -1.0]\n')
+    with pytest.raises(CaseError, match=r"phase\[0\]\.gravity: unknown key \(a gravity for the case belongs above the first"):
+        load_case(p)

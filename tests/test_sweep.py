@@ -101,3 +101,11 @@ def test_reference_only_for_its_own_scene(tmp_path):
 
     path = plot_metrics(tmp_path, {k: np.array(v, float) for k, v in m.items()}, {"name": "x", "dx": 0.1})
     assert path.is_file() and path.name == "metrics.png"
+
+
+def test_grid_list_values_stay_whole():
+    """--grid splits its values at the commas outside brackets: a list value (gravity) is one value."""
+    from warpsph.sweep import parse_grid
+
+    assert parse_grid(["gravity=[0,-1],[0, -2]", "dx=0.05,0.025"]) == [("gravity", [[0, -1], [0, -2]]),
+                                                                      ("dx", [0.05, 0.025])]

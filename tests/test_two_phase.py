@@ -319,3 +319,21 @@ def test_layered_shear_viscosity_mean(mean):
         assert worst < 0.05, worst
     else:
         assert worst > 0.5, worst
+
+
+def test_metrics_phase_names_the_measured_phase():
+    """metrics_phase picks the phase the bubble metrics measure (a heavy drop in a light fluid); unset, the lightest; an
+    unknown name is refused naming the key."""
+    from warpsph.config import CaseError
+    from warpsph.metrics import _light_phase
+
+    drop = {"circle": {"center": [0.5, 0.6], "radius": 0.15}}
+    phases = [{"name": "air", "rho0": 1.0, "mu": 0.01, "fill": "remaining"}, {"name": "drop", "rho0": 1000.0, "mu": 0.1, "fill": drop}]
+    assert _light_phase(box_case(nu=None, phase=phases)) == 0
+    case = box_case(dx=0.02, nu=None, phase=phases, metrics_phase="drop", metrics=["bubble"])
+    assert _light_phase(case) == 1
+    sim = Simulation(case, "cpu")
+    m = sim.metrics()
+    assert abs(m["y_c"] - 0.6) < 0.01 and abs(m["bubble_area"] - np.pi * 0.15 ** 2) < 0.05 * np.pi * 0.15 ** 2
+    with pytest.raises(CaseError, match="metrics_phase"):
+        box_case(nu=None, phase=phases, metrics_phase="water")

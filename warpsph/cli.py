@@ -102,10 +102,17 @@ def cmd_run(args) -> int:
         overrides.append(f"output.every={args.output_every!r}")
     if args.png:
         overrides.append("output.png=true")
+    if args.png_every < 1:
+        print(f"warpsph: error: --png-every {args.png_every}: must be >= 1", file=sys.stderr)
+        return EXIT_USAGE
     try:
         case = load_case(args.case, overrides)
     except CaseError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    if case.output.png and args.no_vtk:
+        print("warpsph: error: --no-vtk: the PNG images (--png or output.png) are rendered from the VTK frames; drop one of "
+              "them", file=sys.stderr)
         return EXIT_USAGE
     out = Path(args.out) if args.out else Path("out") / case.name
     writer = RunWriter(out, case, args.device, resume=args.resume, overwrite=args.overwrite, vtk=False if args.no_vtk else None)

@@ -238,6 +238,8 @@ class Case:
     solver: Solver = Solver()
     output: Output = Output()
     metrics: tuple[str, ...] = ("kinetic_energy", "v_max")  # columns of metrics.csv after t
+    # the phase the bubble, y_tip and deformation metrics measure (its name); unset: the lightest (metrics._light_phase)
+    metrics_phase: str | None = None
     jitter: float = 0.0  # fluid particles start moved by jitter * dx * U(-1, 1) in x and y from the lattice (fills use the lattice)
     seed: int = 0  # of the jitter's random numbers (numpy default_rng), so a jittered start is reproducible
     exact_velocity: tuple[str, str] | None = None  # exact solution [m/s], expressions of x, y [m], t [s]; metric velocity_error
@@ -333,6 +335,10 @@ def _build(cls: type, data: Any, path: str) -> Any:
         if cls is Case and key == "provenance" and isinstance(value, dict):
             continue  # written by warpsph into resolved.toml; informational, ignored on load
         if name not in names or name == "source":
+            top = {f.name for f in fields(Case)} | set(_KEY_ALIASES)
+            if cls is Phase and key in top:  # TOML puts every key after [[phase]] into that phase's table
+                _fail(dotted, f"unknown key (a {key} for the case belongs above the first [[phase]]: TOML puts "
+                              "every key below a [[phase]] header into that phase)")
             _fail(dotted, "unknown key")
         kwargs[name] = _convert(hints[name], value, dotted)
     missing = [f.name for f in fields(cls) if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING and f.name not in kwargs]
@@ -515,6 +521,8 @@ def validate(case: Case) -> Case:
         _fail("metrics", "velocity_error needs the case's exact_velocity (expressions of x, y and t)")
     if any(m in case.metrics for m in ("bubble", "y_tip", "deformation")) and len(case.phases) < 2:
         _fail("metrics", "bubble, y_tip and deformation metrics need two phases; they measure the lightest phase")
+    if case.metrics_phase is not None and case.metrics_phase not in [ph.name for ph in case.phases]:
+        _fail("metrics_phase", f"no phase named {case.metrics_phase!r} (phases: {', '.join(ph.name for ph in case.phases)})")
     st = case.surface_tension
     if st is not None and st.force == "auto":  # resolved here, so resolved.toml names the form that ran
         case = dataclasses.replace(case, surface_tension=dataclasses.replace(st, force=csf_auto_force(case)))

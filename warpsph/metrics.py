@@ -47,8 +47,10 @@ def _light_phase_volumes(sim, f) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def _light_phase(case) -> int:
-    """The phase the bubble metrics measure: the lightest; of equally light phases the last listed that a shape fills
-    (not "remaining"), so a drop of the ambient's density is the drop."""
+    """The phase the bubble metrics measure: the case's metrics_phase, else the lightest; of equally light phases the last
+    listed that a shape fills (not "remaining"), so a drop of the ambient's density is the drop."""
+    if case.metrics_phase is not None:
+        return [ph.name for ph in case.phases].index(case.metrics_phase)
     rho = [ph.rho0 for ph in case.phases]
     light = [k for k, r in enumerate(rho) if r == min(rho)]
     shaped = [k for k in light if not case.phases[k].fill.remaining]
@@ -263,7 +265,7 @@ def velocity_error(sim, f) -> dict[str, float]:
     ex = sim.exact_velocity
     u = np.stack([e(x=x[:, 0], y=x[:, 1], t=sim.t) for e in ex], axis=1)
     bad = ~np.isfinite(u)
-    if np.any(bad):  # a bad reference stops the run (exit 1, logged) rather than writing inf into metrics.csv
+    if np.any(bad):  # a bad reference stops the run (exit 3, logged) rather than writing inf into metrics.csv
         from .simulation import SimulationError
 
         k, j = np.argwhere(bad)[0]

@@ -38,13 +38,33 @@ class SweepError(RuntimeError):
     """Bad sweep input (one line)."""
 
 
+def _split_values(text: str) -> list[str]:
+    """v1,v2,... split at the commas outside brackets and quotes, so a list value stays whole: gravity=[0,-1],[0,-2]."""
+    parts, depth, quote, cur = [], 0, "", ""
+    for ch in text:
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(cur)
+            cur = ""
+            continue
+        cur += ch
+    return parts + [cur]
+
+
 def parse_grid(items: list[str]) -> list[tuple[str, list]]:
     grid = []
     for item in items:
         if "=" not in item:
             raise SweepError(f"--grid {item}: expected key=v1,v2,...")
         key, _, vals = item.partition("=")
-        values = [parse_override(f"{key}={v.strip()}")[1] for v in vals.split(",") if v.strip()]
+        values = [parse_override(f"{key}={v.strip()}")[1] for v in _split_values(vals) if v.strip()]
         if not values:
             raise SweepError(f"--grid {item}: no values")
         grid.append((key.strip(), values))

@@ -193,11 +193,12 @@ class RunWriter:
     def start(self, sim) -> None:
         self.check_folder()
         if self.overwrite and self.out.is_dir():
-            for sub in ("frames", "checkpoints"):
+            for sub in ("frames", "checkpoints", "png", "plots"):
                 d = self.out / sub
                 if d.is_dir():
                     for f in d.iterdir():
-                        f.unlink()
+                        if f.is_file():
+                            f.unlink()
             for name in ("metrics.csv", "final.npz", "run.pvd", "run.log", "resolved.toml"):
                 (self.out / name).unlink(missing_ok=True)
         self.out.mkdir(parents=True, exist_ok=True)
