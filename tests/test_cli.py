@@ -70,6 +70,7 @@ def test_resolved_toml_reproduces_run(couette_run, tmp_path):
     ["run", "cases/couette.toml", "--set", "solver.nope=1"],
     ["run", "cases/couette.toml", "--set", "dx"],
     ["run", "cases/couette.toml", "--png", "--no-vtk"],
+    ["run", "cases/couette.toml", "--resume", "--overwrite"],
     ["run", "cases/couette.toml", "--png", "--png-every", "0"],
     ["run", "no/such/case.toml"],
     ["frobnicate"],

@@ -263,3 +263,28 @@ def test_resume_of_an_older_run_fills_its_missing_keys(tmp_path):
         RunWriter(out, periodic_case(jitter=0.05), "cpu", resume=True).check_folder()
     with pytest.raises(OutputError, match=re.escape("--resume: solver.density_relaxation = 0.01 differs from the run's 0.0")):
         RunWriter(out, periodic_case(solver={"density_relaxation": 0.01}), "cpu", resume=True).check_folder()
+
+
+def test_resume_of_a_run_from_before_the_hydrostatic_split(tmp_path):
+    """A one-fluid run whose resolved.toml predates solver.hydrostatic had the gravity on its particles ("full"): with
+    gravity across a wall, a resume under today's default ("split") is refused naming the key, and one with
+    solver.hydrostatic = "full" continues it; without such gravity (a periodic box, or gravity along a periodic
+    direction) the two forms are one computation, and the resume under the default goes on."""
+    import tomllib
+
+    from warpsph.io.run import OutputError, RunWriter, resolved_toml
+
+    box = {"domain": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, False]}}
+    for gravity, walled in (([0.0, -9.81], True), ([1.0, 0.0], False)):
+        old = tomllib.loads(resolved_toml(periodic_case(**box, gravity=gravity, solver={"hydrostatic": "full"}), "cpu"))
+        old["solver"].pop("hydrostatic")
+        out = _resume_folder(tmp_path / str(walled), old)
+        today = RunWriter(out, periodic_case(**box, gravity=gravity), "cpu", resume=True)
+        if walled:
+            with pytest.raises(OutputError, match=re.escape("--resume: solver.hydrostatic = 'split' differs from the run's 'full'")):
+                today.check_folder()
+        else:
+            today.check_folder()
+        RunWriter(out, periodic_case(**box, gravity=gravity, solver={"hydrostatic": "full"}), "cpu", resume=True).check_folder()
+    out = _resume_folder(tmp_path / "tg", {k: v for k, v in tomllib.loads(resolved_toml(periodic_case(), "cpu")).items()})
+    RunWriter(out, periodic_case(), "cpu", resume=True).check_folder()

@@ -95,13 +95,15 @@ def test_warm_start_takes_fewer_iterations(device):
 
 
 def test_hydrostatic_tank(device):
-    """A closed tank at rest: one step gives p = rho g (y_mean - y) within 0.1 % of rho g H, and |u| <= 2e-3 g dt.
-
-    2e-3 is the lattice's gradient-consistency error (test_kernels): the correction removes g dt up to it.
+    """A closed tank at rest, the gravity on the particles (solver.hydrostatic = "full", the form of every two-phase
+    scene): one step gives p = rho g (y_mean - y) within 0.1 % of rho g H, and |u| <= 2e-3 g dt. 2e-3 is the lattice's
+    gradient-consistency error (test_kernels): the correction removes g dt up to it. (Under the one-fluid default "split"
+    the PPE carries no hydrostatic pressure at all: tests/test_stability.py::test_tank_at_rest_stays_at_rest.)
     """
     from warpsph.integrator import step
 
-    sim = Simulation(box_case(dx=0.025, gravity=[0.0, -9.81], nu=1e-3, phase=[{"name": "water", "rho0": 1000.0}]), device)
+    sim = Simulation(box_case(dx=0.025, gravity=[0.0, -9.81], nu=1e-3, phase=[{"name": "water", "rho0": 1000.0}],
+                              solver={"hydrostatic": "full"}), device)
     step(sim, 1e-3)
     f = sim.fields()
     fl = f["tag"] == 0

@@ -197,13 +197,13 @@ def _tank(hydrostatic=None, layers=False, t_end=1.25):
 def test_tank_at_rest_stays_at_rest(caplog):
     """docs/stability.md section 10. With the gravity on the particles (solver.hydrostatic = "full", the seed's form) the
     approximate projection leaves a residue that a compressive mode of whole rows feeds on: the tank's largest speed grew
-    from 4e-4 m/s at 0.25 s to 0.032 m/s at 1.25 s (and voids opened by 2 s), and the run warns that the velocity is mostly
+    from 4e-4 m/s at 0.25 s to 0.23 m/s at 1.5 s (and voids opened by 2 s), and the run warns that the velocity is mostly
     compression. Under the one-fluid default ("split") the PPE carries only the dynamic pressure: the tank stays at rest
-    to the last bit, and the pressure written out is the hydrostatic one."""
+    to the last bit (its solved pressure is zero), and the pressure written out has the hydrostatic part added back."""
     import logging
 
     caplog.set_level(logging.WARNING, logger="warpsph")
-    full = Simulation(_tank("full"), "cpu")
+    full = Simulation(_tank("full", t_end=1.5), "cpu")
     full.run()
     assert full.metrics()["v_max"] > 0.01
     assert any("mostly compression" in r.message for r in caplog.records)
@@ -213,7 +213,7 @@ def test_tank_at_rest_stays_at_rest(caplog):
     split.run()
     f = split.fields()
     fl = f["tag"] == 0
-    assert np.abs(f["v"][fl]).max() == 0.0
+    assert np.abs(f["v"][fl]).max() == 0.0 and np.abs(split.state.p.numpy()).max() == 0.0
     assert not any("mostly compression" in r.message for r in caplog.records)
     fit = np.linalg.lstsq(np.c_[f["x"][fl], np.ones(fl.sum())], f["p"][fl], rcond=None)[0]
     assert abs(fit[1] / (-1000.0 * 9.81) - 1.0) < 1e-5 and abs(fit[0]) < 1e-3

@@ -15,8 +15,9 @@ def _run(case, device, steps=3):
 
 
 def test_three_steps_finite_and_mass_exact(device):
-    """Three steps of a closed tank under gravity: every field finite, particle count and total mass unchanged."""
-    case = box_case(gravity=[0.0, -9.81], nu=1e-2)
+    """Three steps of a closed tank under gravity (on the particles, solver.hydrostatic = "full"): every field finite,
+    particle count and total mass unchanged."""
+    case = box_case(gravity=[0.0, -9.81], nu=1e-2, solver={"hydrostatic": "full"})
     sim0 = Simulation(case, device)
     m0 = sim0.state.m.numpy().astype(np.float64).sum()
     sim = _run(case, device)

@@ -6,6 +6,7 @@ Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import os
 import sys
@@ -47,8 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--output-every", type=_positive_float, help="output interval [s]")
     r.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N (default cpu)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case key, e.g. solver.ppe_tol=1e-8 (repeatable)")
-    r.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
-    r.add_argument("--overwrite", action="store_true", help="replace the contents of a non-empty --out")
+    again = r.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
+    again.add_argument("--overwrite", action="store_true", help="replace the contents of a non-empty --out")
     r.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
     r.add_argument("--png", action="store_true", help="render PNG images of the frames at the end (pyvista, off-screen)")
     r.add_argument("--png-every", type=int, default=1, help="with --png: every K-th frame (and the last)")
@@ -110,10 +112,13 @@ def cmd_run(args) -> int:
     except CaseError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    if case.output.png and args.no_vtk:
-        print("warpsph: error: --no-vtk: the PNG images (--png or output.png) are rendered from the VTK frames; drop one of "
-              "them", file=sys.stderr)
+    if args.png and args.no_vtk:
+        print("warpsph: error: --png and --no-vtk: the PNG images are rendered from the VTK frames; drop one of them",
+              file=sys.stderr)
         return EXIT_USAGE
+    if case.output.png and args.no_vtk:  # the case asks for images, this run for no frames (warpsph sweep's points)
+        log.warning("output.png: no PNG images with --no-vtk (they are rendered from the VTK frames)")
+        case = dataclasses.replace(case, output=dataclasses.replace(case.output, png=False))
     out = Path(args.out) if args.out else Path("out") / case.name
     writer = RunWriter(out, case, args.device, resume=args.resume, overwrite=args.overwrite, vtk=False if args.no_vtk else None)
     try:

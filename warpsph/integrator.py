@@ -159,8 +159,8 @@ def correct_velocities(sim, keep: float = 0.0) -> None:
         correct_velocity,
         dim=s.fluid_count,
         inputs=[s.x, sim.v_star, s.v, float(keep), s.p, sim.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, sim.params,
-                sim.dt_array, int(sim.compensated), sim.v_star_err],
-        outputs=[sim.v_new, sim.v_new_err, sim.g_body],
+                sim.dt_array, int(sim.compensated), sim.v_star_err, sim.g_body],
+        outputs=[sim.v_new, sim.v_new_err],
         device=sim.device,
     )
 

@@ -211,8 +211,9 @@ def _velocity_gradient(x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), t
 
 def compressive(sim, f=None) -> dict[str, float]:
     """How much of the velocity gradient is compression: rms(div u) / rms(|grad u|) over the fluid particles at least the
-    kernel's support from every wall (``div_share``; 0 for a divergence-free field, 1 for a purely compressive one such as
-    u = u(y) e_y), and rms(div u) times the last step, the volume change per step it makes (``div_strain``).
+    kernel's support from every wall (``div_share``; 0 for a divergence-free field, 1 for a compression along one direction
+    such as u = u(y) e_y, up to sqrt 2 for a uniform one), and rms(div u) times the step the time-step bounds allow now, the
+    volume change per step it makes (``div_strain``). Both are NaN when no fluid particle lies that far from the walls.
 
     An incompressible flow keeps div_share small (measured at the end of runs: 0.02 for the Taylor-Green vortex at 50
     across, 0.07 for Hysing TC1 at 1/40, 0.02 for a lid-driven cavity). Near 1 the projection is not holding the flow
@@ -235,7 +236,8 @@ def compressive(sim, f=None) -> dict[str, float]:
     if not len(dv):
         return {"div_share": float("nan"), "div_strain": float("nan")}
     rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
-    dt = sim.last_report.dt if sim.last_report is not None else 0.0
+    limits = sim.stepper.limits(sim.u_max)  # the step's bound, not the last step landed on the output time
+    dt = min(limits.values()) if limits else (sim.last_report.dt if sim.last_report is not None else 0.0)
     return {"div_share": float(rms_div / rms_grad) if rms_grad > 0 else 0.0, "div_strain": float(rms_div * dt)}
 
 

@@ -45,9 +45,9 @@ def correct_velocity(
     dt: wp.array(dtype=float),
     compensate: int,
     v_star_err: wp.array(dtype=wp.vec2),
+    g_body: wp.array(dtype=wp.vec2),
     v_new: wp.array(dtype=wp.vec2),
     v_new_err: wp.array(dtype=wp.vec2),
-    g_body: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
     xi = x[i]

@@ -386,7 +386,7 @@ class Simulation:
         than COMPRESSIVE_STRAIN_WARN per step. An incompressible flow keeps div_share at a few hundredths; a fluid at rest
         carries a compressive residue too small to count (div_strain 4e-5 per step in a 0.9 m deep tank of water at
         dx = 0.025). Stably stratified layers at low viscosity grow such a mode until voids open (docs/stability.md section 10):
-        the warning comes at t = 0.38 s there, the void stop at 1.26 s."""
+        with outputs every 0.05 s the warning comes at t = 0.4 s there, the void stop at t = 1.4 s."""
         c = metrics_mod.compressive(self)
         if c["div_share"] > COMPRESSIVE_SHARE_WARN and c["div_strain"] > max(COMPRESSIVE_STRAIN_WARN, 10.0 * self._compressive_warned):
             self._compressive_warned = c["div_strain"]

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from ..config import Case, CaseError, case_from_dict, case_to_dict
+from ..config import Case, CaseError, body_accelerations, case_from_dict, case_to_dict, hydrostatic_part
 from .files import atomic_save_npz, atomic_write_text
 from .vtk import have_pyvista, read_pvd, write_frame, write_pvd
 
@@ -151,6 +151,8 @@ class RunWriter:
         """Refuse a non-empty folder unless resuming or overwriting (nothing is written here)."""
         if self.out.exists() and not self.out.is_dir():
             raise OutputError(f"--out {self.out}: exists and is not a folder")
+        if self.resume and self.overwrite:
+            raise OutputError("--resume and --overwrite: give one (an overwrite would delete the checkpoint to resume from)")
         if self.resume:
             if not self.latest_checkpoint():
                 raise OutputError(f"--resume: no checkpoint in {self.out / 'checkpoints'}")
@@ -171,15 +173,19 @@ class RunWriter:
         try:
             data = tomllib.loads(old_file.read_text())
             data.pop("provenance", None)
+            if isinstance(data.get("solver"), dict):  # written before solver.hydrostatic existed: its run had the gravity
+                data["solver"].setdefault("hydrostatic", "full")  # on the particles ("full"), whatever today's default is
             old_case = case_from_dict(data, source=str(old_file))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError, CaseError) as err:
             log.warning("--resume: the run's resolved.toml cannot be read as a case by this version (%s); the resumed "
                         "case is not checked against it", str(err).splitlines()[0])
             return
         old, new = _scene(old_case), _scene(self.case)
+        same_gravity = (body_accelerations(old_case) == body_accelerations(self.case)
+                        and not any(hydrostatic_part(old_case)[1]) and not any(hydrostatic_part(self.case)[1]))
         for key in sorted(set(old) | set(new)):
-            if _resume_may_change(key):
-                continue
+            if _resume_may_change(key) or (key == "solver.hydrostatic" and same_gravity):
+                continue  # (the two hydrostatic forms are one computation where no gravity crosses a wall)
             a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
             if a is _ABSENT or b is _ABSENT:
                 table = key.rpartition(".")[0] or key
@@ -332,16 +338,28 @@ def run_member(case: Case, out: Path, device: str, member: int = 0, eps: float =
     out = Path(out)
     done = out / "done"
     if not done.exists():
-        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").iterdir())
+        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").glob("ckpt_*.npz"))
         writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
         writer.check_folder()
         sim = Simulation(case, device=device)
         writer.device = sim.device
-        if member > 0 and not resume:
-            sim.jitter(eps, member)
-        writer.start(sim)
-        summary = sim.run(writer=writer)
-        writer.finish(sim)
-        writer.close()
+        try:
+            try:
+                writer.start(sim)
+            except OutputError as err:
+                if not resume or "no readable checkpoint" not in str(err):
+                    raise
+                log.warning("%s; starting %s again", err, out)  # nothing to resume from: the member runs from its start
+                writer.close()
+                resume = False
+                writer = RunWriter(out, case, device, overwrite=True, vtk=False)
+                writer.device = sim.device
+                writer.start(sim)
+            if member > 0 and not resume:
+                sim.jitter(eps, member)
+            summary = sim.run(writer=writer)
+            writer.finish(sim)
+        finally:
+            writer.close()
         done.write_text(f"{summary.steps} steps, {summary.fluid_count} particles, {summary.wall_s:.1f} s on {summary.device}\n")
     return done.read_text().strip()

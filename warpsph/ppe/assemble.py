@@ -107,12 +107,12 @@ def fill_ppe_rows(
     corr: wp.array(dtype=wp.mat22),
     x_old: wp.array(dtype=wp.vec2),
     keep_at_old: int,
+    g_body: wp.array(dtype=wp.vec2),
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
     div: wp.array(dtype=float),
     b_relax: wp.array(dtype=wp.float64),
-    g_body: wp.array(dtype=wp.vec2),
 ):
     i = wp.tid()
     xi = x[i]
@@ -344,8 +344,9 @@ class PPEAssembler:
             fill_ppe_rows,
             dim=n,
             inputs=[s.x, v_star, s.v, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt,
-                    float(alpha), float(alpha_pos), float(keep), self.corr, s.x if x_old is None else x_old, int(x_old is not None)],
-            outputs=[self.indices, self.data, self.b, self.div, self.b_relax, self.g_body],
+                    float(alpha), float(alpha_pos), float(keep), self.corr, s.x if x_old is None else x_old, int(x_old is not None),
+                    self.g_body],
+            outputs=[self.indices, self.data, self.b, self.div, self.b_relax],
             device=self.device,
         )
         if self.compatible:
