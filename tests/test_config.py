@@ -49,6 +49,7 @@ def test_unknown_key_named(bad, key):
 @pytest.mark.parametrize("bad, key", [
     ({"dx": -1.0}, "dx"),
     ({"dx": 5.0}, "dx"),
+    ({"dx": 0.2}, "dx"),  # 5 particles across a walled 1 m box: less than twice the kernel support
     ({"dx": "0.1"}, "dx"),
     ({"t_end": 0.0}, "t_end"),
     ({"gravity": [0.0]}, "gravity"),
@@ -141,6 +142,12 @@ def test_dimensionless_errors():
     assert _err(d).startswith("dimensionless.light")
     d = dict(base, dimensionless={"Re": 35, "rho_ratio": 10, "mu_ratio": 10, "length": 0.5, "g": 0.98, "heavy": "l", "light": "b", "Pe": 1})
     assert _err(d).startswith("dimensionless.Pe")
+    ok = {"Re": 35, "rho_ratio": 10, "mu_ratio": 10, "length": 0.5, "g": 0.98, "heavy": "l", "light": "b"}
+    assert _err(dict(base, dimensionless={**ok, "rho_ratio": 0.1})).startswith("dimensionless.rho_ratio")
+    assert _err(dict(base, dimensionless={**ok, "light": "l"})).startswith("dimensionless.light")
+    assert _err(dict(base, dimensionless={**ok, "Bo": "ten"})).startswith("dimensionless.Bo")
+    third = dict(base, phase=base["phase"] + [{"name": "c", "fill": {"circle": {"center": [0.5, 1.5], "radius": 0.1}}}])
+    assert _err(dict(third, dimensionless=ok)).startswith("phase: the dimensionless form describes two phases")
 
 
 def test_csf_auto_resolves_by_density_ratio():

@@ -451,6 +451,11 @@ def validate(case: Case) -> Case:
     for axis, name in ((0, "x"), (1, "y")):
         if d.periodic[axis] and size[axis] <= 2.0 * radius:
             _fail("domain.periodic", f"periodic length in {name} ({size[axis]:g} m) must exceed twice the kernel support 3h ({2 * radius:g} m)")
+        if not d.periodic[axis] and size[axis] < 2.0 * radius:
+            # every particle would feel both walls: no interior, and the kernel sums are the walls' (a 1 x 1 box at dx = 0.5
+            # ran 4 fluid particles without a word)
+            _fail("dx", f"{size[axis] / case.dx:.3g} particles across the box in {name}; with walls there the box needs at "
+                        f"least twice the kernel support 3h ({2 * radius:g} m), i.e. dx <= {size[axis] / (6.0 * case.h / case.dx):g} m")
     # walls
     for side, wall in case.walls.items():
         if side not in WALL_SIDES:
@@ -703,6 +708,8 @@ def resolve_dimensionless(data: dict) -> dict:
     num = {k: _convert(float, dim[k], f"dimensionless.{k}") for k in ("Re", "rho_ratio", "mu_ratio", "length", "g") }
     for k, v in num.items():
         _positive(f"dimensionless.{k}", v)
+    if num["rho_ratio"] < 1.0:
+        _fail("dimensionless.rho_ratio", f"is rho_heavy / rho_light, so at least 1, got {num['rho_ratio']:g}: swap heavy and light")
     rho_h = _convert(float, dim.get("rho_heavy", 1.0), "dimensionless.rho_heavy")
     _positive("dimensionless.rho_heavy", rho_h)
     L, g = num["length"], num["g"]
@@ -714,6 +721,11 @@ def resolve_dimensionless(data: dict) -> dict:
     for role in ("heavy", "light"):
         if dim[role] not in names:
             _fail(f"dimensionless.{role}", f"no [[phase]] named {dim[role]!r}")
+    if dim["heavy"] == dim["light"]:
+        _fail("dimensionless.light", f"names the same phase as dimensionless.heavy ({dim['heavy']!r}); the form is for two phases")
+    if len(phases) != 2:
+        _fail("phase", f"the dimensionless form describes two phases (heavy and light), got {len(phases)}; give a third phase "
+                       "in the dimensional form")
     for ph in phases:
         for key in ("rho0", "mu"):
             if key in ph:
@@ -725,10 +737,11 @@ def resolve_dimensionless(data: dict) -> dict:
     if "gravity" in data:
         _fail("gravity", "comes from dimensionless.g; leave it out")
     data["gravity"] = [0.0, -g]
-    eo = dim.get("Eo", dim.get("Bo"))
+    eo_key = "Eo" if "Eo" in dim else "Bo"
+    eo = dim.get(eo_key)
     if eo is not None:
-        eo = _convert(float, eo, "dimensionless.Eo")
-        _positive("dimensionless.Eo", eo)
+        eo = _convert(float, eo, f"dimensionless.{eo_key}")
+        _positive(f"dimensionless.{eo_key}", eo)
         st = dict(data.get("surface_tension") or {})
         if "sigma" in st:
             _fail("surface_tension.sigma", "comes from dimensionless.Eo; leave it out")
