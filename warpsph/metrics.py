@@ -9,9 +9,8 @@ import numpy as np
 import warp as wp
 
 from .analytic import couette_antisymmetric
-from .kernels import grad_w_quintic, w_quintic
-from .neighbors import pair_vector
-from .state import TAG_FLUID, SphParams
+from .kernels import w_quintic
+from .viscosity import compute_velocity_gradient
 
 
 def kinetic_energy(sim, f) -> dict[str, float]:
@@ -187,28 +186,6 @@ def disorder(sim, f) -> dict[str, float]:
     return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 
 
-@wp.kernel
-def _velocity_gradient(x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), theta: wp.array(dtype=float),
-                       tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32), nbr: wp.array(dtype=wp.int32),
-                       prm: SphParams, div: wp.array(dtype=float), grad2: wp.array(dtype=float)):
-    """Difference-form grad u over fluid neighbours (the PPE source's operator): its trace div u [1/s] and |grad u|^2 [1/s^2]."""
-    i = wp.tid()
-    gx = wp.vec2(0.0, 0.0)
-    gy = wp.vec2(0.0, 0.0)
-    for k in range(start[i], start[i + 1]):
-        j = nbr[k]
-        if tag[j] == TAG_FLUID:
-            r = pair_vector(x[i], x[j], prm)
-            rr = wp.length(r)
-            if rr > 0.0:
-                gw = grad_w_quintic(r, rr, prm.h) / theta[j]
-                du = v[j] - v[i]
-                gx += du[0] * gw
-                gy += du[1] * gw
-    div[i] = gx[0] + gy[1]
-    grad2[i] = wp.dot(gx, gx) + wp.dot(gy, gy)
-
-
 def compressive(sim, f=None) -> dict[str, float]:
     """How much of the velocity gradient is compression: rms(div u) / rms(|grad u|) over the fluid particles at least the
     kernel's support from every wall (``div_share``; 0 for a divergence-free field, 1 for a compression along one direction
@@ -221,10 +198,9 @@ def compressive(sim, f=None) -> dict[str, float]:
     docs/stability.md section 10. Simulation.check_compressive warns on it."""
     sim.refresh_diagnostics()
     s, nf, nl = sim.state, sim.state.fluid_count, sim.neighbors
-    div = wp.zeros(nf, dtype=float, device=sim.device)
-    grad2 = wp.zeros(nf, dtype=float, device=sim.device)
-    wp.launch(_velocity_gradient, dim=nf, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
-              outputs=[div, grad2], device=sim.device)
+    grad = wp.zeros(nf, dtype=wp.mat22, device=sim.device)  # the difference-form grad u over fluid neighbours (the PPE source's)
+    wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+              outputs=[grad], device=sim.device)
     x = s.x.numpy()[:nf]
     d = sim.case.domain
     keep = np.ones(nf, bool)
@@ -232,7 +208,8 @@ def compressive(sim, f=None) -> dict[str, float]:
     for k in range(2):
         if not d.periodic[k]:
             keep &= (x[:, k] > d.lower[k] + reach) & (x[:, k] < d.upper[k] - reach)
-    dv, g2 = div.numpy()[keep].astype(np.float64), grad2.numpy()[keep].astype(np.float64)
+    g = grad.numpy()[keep].astype(np.float64)
+    dv, g2 = g[:, 0, 0] + g[:, 1, 1], (g ** 2).sum(axis=(1, 2))
     if not len(dv):
         return {"div_share": float("nan"), "div_strain": float("nan")}
     rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
