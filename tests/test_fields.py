@@ -219,7 +219,8 @@ def test_resume_refuses_a_changed_start(tmp_path):
     from warpsph.io.run import OutputError, RunWriter
 
     out = _resume_folder(tmp_path, periodic_case(jitter=0.05, seed=1))
-    for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_precond": "jacobi"}}):
+    for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_precond": "jacobi"}},
+                 {"metrics": ["v_max", "compressive"]}):
         RunWriter(out, periodic_case(jitter=0.05, seed=1, **same), "cpu", resume=True).check_folder()  # fine
     for over, key in (({"jitter": 0.1}, "jitter"), ({"seed": 2}, "seed"),
                       ({"phase": [{"name": "fluid", "rho0": 1.0, "velocity": ["1", "0"]}]}, "phase[0].velocity"),

@@ -75,3 +75,20 @@ def test_plot_overlays_several_runs(tmp_path):
         assert (tmp_path / "cmp" / name).stat().st_size > 5000
     bad = cli("plot", runs[0], str(tmp_path / "nope"), "--out", str(tmp_path / "cmp2"))
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
+
+
+def test_interface_lines_draw_no_false_edge():
+    """Light fluid below, heavy above, on a lattice set half a spacing in from the box's edges: the 0.5 contour is the
+    one line at the interface. (Grid nodes outside the particles' hull used to count as heavy, which drew a contour
+    along every edge the light fluid touched.)"""
+    from warpsph.render import interface_lines
+
+    dx = 0.05
+    g = np.arange(dx / 2, 1.0, dx)
+    X, Y = np.meshgrid(g, g)
+    x = np.c_[X.ravel(), Y.ravel()]
+    color = (x[:, 1] > 0.5).astype(float)
+    lines = [ln for ln in interface_lines(x, color, [0.0, 0.0], [1.0, 1.0], 0.5 * dx) if len(ln) >= 2]
+    assert len(lines) == 1
+    assert np.allclose(lines[0][:, 1], 0.5, atol=0.5 * dx)
+    assert lines[0][:, 0].min() < 0.01 and lines[0][:, 0].max() > 0.99

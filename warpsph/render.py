@@ -31,7 +31,9 @@ def _pyvista():
 
 
 def interface_lines(x: np.ndarray, color: np.ndarray, lower, upper, spacing: float) -> list[np.ndarray]:
-    """Polylines of the smoothed colour's 0.5 contour (scipy griddata + contourpy)."""
+    """Polylines of the smoothed colour's 0.5 contour (scipy griddata + contourpy). Grid nodes outside the particles' hull
+    (the half spacing between the outer particles and the box's edges) take their nearest particle's colour: filled with
+    the heavy phase's 1, a light phase touching a wall or a periodic edge drew a false contour along the edge."""
     import contourpy
     from scipy.interpolate import griddata
 
@@ -39,7 +41,9 @@ def interface_lines(x: np.ndarray, color: np.ndarray, lower, upper, spacing: flo
     gy = np.arange(lower[1], upper[1] + 0.5 * spacing, spacing)
     X, Y = np.meshgrid(gx, gy)
     Z = griddata(x, color, (X, Y), method="linear")
-    Z = np.where(np.isnan(Z), 1.0, Z)
+    gap = np.isnan(Z)
+    if gap.any():
+        Z[gap] = griddata(x, color, (X[gap], Y[gap]), method="nearest")
     return contourpy.contour_generator(X, Y, Z).lines(0.5)
 
 

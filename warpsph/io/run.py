@@ -117,8 +117,10 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 
 def _resume_may_change(key: str) -> bool:
-    """Keys a resume may change: they decide when the run stops, what it writes and how the PPE is solved, not what it solves."""
-    return key in ("name", "t_end", "solver.dt_min", "solver.void_stop") or key.startswith(("output.", "solver.ppe_"))
+    """Keys a resume may change: they decide when the run stops, what it writes and measures and how the PPE is solved, not
+    what it solves."""
+    return (key in ("name", "t_end", "solver.dt_min", "solver.void_stop", "metrics", "metrics_phase")
+            or key.startswith(("output.", "solver.ppe_")))
 
 
 _ABSENT = object()
@@ -193,8 +195,8 @@ class RunWriter:
                 raise OutputError(f"--resume: {where} {table} (resolved.toml); a resumed run cannot change its scene or scheme")
             if a != b:
                 raise OutputError(f"--resume: {key} = {_show(b)} differs from the run's {_show(a)} (resolved.toml); a "
-                                  "resumed run cannot change its scene or scheme (only t_end, output.*, solver.ppe_*, "
-                                  "solver.dt_min, solver.void_stop)")
+                                  "resumed run cannot change its scene or scheme (only t_end, output.*, metrics, metrics_phase, "
+                                  "solver.ppe_*, solver.dt_min, solver.void_stop)")
 
     def start(self, sim) -> None:
         self.check_folder()
