@@ -117,3 +117,14 @@ def test_provenance_marks_uncommitted_changes(tmp_path):
     assert not git_dirty(tmp_path)
     (tmp_path / "a.py").write_text("x = 2\n")
     assert git_dirty(tmp_path)
+
+
+def test_build_time_case_error_names_the_file(tmp_path):
+    """A case error found while the particles are built (a fill that covers no lattice site) is one line that names the
+    file, as the errors found while reading it do."""
+    case = tmp_path / "c.toml"
+    case.write_text('dx = 0.05\nt_end = 0.1\nnu = 0.01\n[[phase]]\nname = "a"\nrho0 = 1.0\n[[phase]]\nname = "b"\nrho0 = 2.0\n'
+                    'fill = { circle = { center = [0.5, 0.5], radius = 0.01 } }\n')
+    r = run_cli("run", str(case), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert f"warpsph: error: {case}: phase[1].fill: covers no lattice site" in r.stderr

@@ -127,7 +127,8 @@ def cmd_run(args) -> int:
 
         sim = Simulation(case, device=args.device)
     except (OutputError, CaseError, ValueError) as e:
-        print(f"warpsph: error: {e}", file=sys.stderr)
+        where = f"{case.source}: " if isinstance(e, CaseError) and case.source and not str(e).startswith(case.source) else ""
+        print(f"warpsph: error: {where}{e}", file=sys.stderr)  # a case error found while building names the file too
         return EXIT_USAGE
     writer.device = sim.device
     try:
