@@ -231,3 +231,16 @@ def test_stable_layers_warn_of_compression(caplog):
     sim.run()
     assert any("mostly compression" in r.message for r in caplog.records)
     assert sim.metrics()["v_max"] < 0.05
+
+
+def test_low_ohnesorge_warns_at_the_start(caplog):
+    """docs/stability.md section 2.1: with surface tension and little viscosity the CSF's spurious currents grow. A scene
+    whose Ohnesorge number mu / sqrt(rho sigma L) is below 3e-3 (TC1's bubble with both viscosities / 100: 6.4e-4) is
+    warned of when it is set up; TC1 itself (0.064) is not."""
+    import logging
+
+    caplog.set_level(logging.WARNING, logger="warpsph")
+    Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"]), "cpu")
+    assert not any("Ohnesorge" in r.message for r in caplog.records)
+    Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05", "phase.liquid.mu=0.1", "phase.bubble.mu=0.01"]), "cpu")
+    assert any("Ohnesorge number mu / sqrt(rho sigma L) is 0.00064" in r.message for r in caplog.records)

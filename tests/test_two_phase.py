@@ -337,3 +337,19 @@ def test_metrics_phase_names_the_measured_phase():
     assert abs(m["y_c"] - 0.6) < 0.01 and abs(m["bubble_area"] - np.pi * 0.15 ** 2) < 0.05 * np.pi * 0.15 ** 2
     with pytest.raises(CaseError, match="metrics_phase"):
         box_case(nu=None, phase=phases, metrics_phase="water")
+
+
+def test_bubble_volume_follows_the_number_density():
+    """bubble_volume = sum m / (m Theta) over the bubble: its area on the start lattice, and 2 % smaller when all the
+    fluid is squeezed 1 % towards the box's centre (areas by 2 %); bubble_area stays fixed."""
+    case = _two_phase({"circle": {"center": [0.5, 0.5], "radius": 0.25}}, dx=0.025, metrics=["bubble"])
+    sim = Simulation(case, "cpu")
+    m = sim.metrics()
+    assert abs(m["bubble_volume"] / m["bubble_area"] - 1.0) < 1e-3
+    nf = sim.state.fluid_count
+    x = sim.state.x.numpy()
+    x[:nf] = 0.5 + 0.99 * (x[:nf] - 0.5)
+    sim.state.x.assign(x)
+    m2 = sim.metrics()
+    assert m2["bubble_area"] == m["bubble_area"]
+    assert 0.975 < m2["bubble_volume"] / m["bubble_volume"] < 0.985

@@ -136,7 +136,9 @@ def bubble(sim, f) -> dict[str, float]:
     """Hysing et al. (2009) quantities of the lightest phase (the bubble).
 
     y_c, v_c: bubble-volume averages of y and v_y (particle volumes m / rho0, equal within a phase);
-    bubble_area: the sum of those volumes;
+    bubble_area: the sum of those volumes (fixed by construction: particles keep their mass and phase);
+    bubble_volume: the sum of 1 / Theta (= m / rho, seed Eq. 26) at the frame's positions, which shows the phase
+    expanding or being compressed (docs/stability.md section 11);
     circularity: perimeter of the area-equivalent circle / perimeter of the bubble, both from the 0.5
     contour of the colour smoothed at CONTOUR_H_FACTOR * h (``colour_contour``, ``circularity_of``).
     """
@@ -147,7 +149,9 @@ def bubble(sim, f) -> dict[str, float]:
     fl = f["tag"] == 0
     lines = colour_contour(f["x"][fl], (f["phase"][fl] != k).astype(np.float32), sim.case.dx,
                            CONTOUR_H_FACTOR * sim.case.h, select=f["phase"][fl] == k, device=sim.device)
-    return {"y_c": yc, "v_c": vc, "circularity": float(circularity_of(lines)), "bubble_area": area}
+    theta = sim.theta.numpy()[sel].astype(np.float64)  # at the frame's positions (frame_fields refreshed it)
+    return {"y_c": yc, "v_c": vc, "circularity": float(circularity_of(lines)), "bubble_area": area,
+            "bubble_volume": float(np.sum(1.0 / theta))}
 
 
 def deformation(sim, f) -> dict[str, float]:

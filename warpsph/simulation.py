@@ -30,6 +30,11 @@ from .timestep import BAD_NONFINITE, TimeStepper
 log = logging.getLogger("warpsph")
 ORDER_WARN = 0.25  # closest fluid pair / dx below which a run warns of particle clustering
 VOID_WARN = 0.65  # smallest fluid number density / the lattice's below which a run warns that a void is opening
+# The Ohnesorge number below which a scene with surface tension gets a warning at the start (Simulation.__init__; ohnesorge).
+# Measured (docs/stability.md section 2.1): failing at 6.4e-4 (Hysing TC1's bubble at rest with both viscosities / 100: voids)
+# and 1.8e-4 (a periodic shear layer, sigma 0.3, mu 1e-4: the kinetic energy doubled in 2 s); passing at 0.02 (the oscillating
+# drop), 0.064 (TC1), 0.23 (TC2). No run between 6.4e-4 and 0.02.
+OHNESORGE_WARN = 3e-3
 COMPRESSIVE_SHARE_WARN = 0.5  # rms div u / rms |grad u| (metrics.compressive) above which, with the next, a run warns
 COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change per step that the compression must exceed
 
@@ -143,6 +148,13 @@ class Simulation:
             st = case.surface_tension
             self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01,
                                        force=st.force if st else "mean", curvature=st.curvature if st else "particle")
+            if st is not None and st.sigma > 0:
+                oh, length = ohnesorge(case)
+                if oh < OHNESORGE_WARN:
+                    log.warning("surface_tension: the Ohnesorge number mu / sqrt(rho sigma L) is %.2g at most over the phases "
+                                "(L = %g m, the box's smaller side), below %g: at such viscosities the CSF's spurious currents "
+                                "grew until voids opened or the flow gained energy it has no source for (docs/stability.md "
+                                "section 2.1); watch kinetic_energy", oh, length, OHNESORGE_WARN)
         self.shifting = None
         if case.shifting.enabled:
             self.shifting = Shifting(self, case.shifting.coefficient, case.shifting.interface_factor,
@@ -454,6 +466,14 @@ class Simulation:
             self.check_compressive()
         wall = time.perf_counter() - t0
         return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device)
+
+
+def ohnesorge(case: Case) -> tuple[float, float]:
+    """(Oh, L): the largest over the phases of mu / sqrt(rho0 sigma L), L the box's smaller side (the most viscous phase is
+    the one that damps the CSF's spurious currents)."""
+    length = min(u - lo for u, lo in zip(case.domain.upper, case.domain.lower))
+    sigma = case.surface_tension.sigma
+    return max(case.phase_mu(ph) / math.sqrt(ph.rho0 * sigma * length) for ph in case.phases), length
 
 
 def load_case(path, overrides=None, device: str | None = "cpu") -> Simulation:
