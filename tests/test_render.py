@@ -92,3 +92,19 @@ def test_interface_lines_draw_no_false_edge():
     assert len(lines) == 1
     assert np.allclose(lines[0][:, 1], 0.5, atol=0.5 * dx)
     assert lines[0][:, 0].min() < 0.01 and lines[0][:, 0].max() > 0.99
+
+
+def test_overlay_of_runs_without_reference_data(tmp_path):
+    """Several runs of a scene with no reference data (here only kinetic_energy and v_max) overlay their shared metric
+    columns in compare_metrics.png instead of being refused."""
+    from warpsph.plot import plot_compare
+
+    dirs = []
+    for k, dx in enumerate((0.04, 0.02)):
+        d = tmp_path / f"r{k}"
+        d.mkdir()
+        (d / "metrics.csv").write_text("t,step,kinetic_energy,v_max\n0.0,0,1.0,1.0\n1.0,10,0.5,0.7\n")
+        (d / "resolved.toml").write_text(f'name = "x"\ndx = {dx}\n')
+        dirs.append(d)
+    paths = plot_compare(dirs, tmp_path / "cmp")
+    assert [p.name for p in paths] == ["compare_metrics.png"] and paths[0].is_file()

@@ -111,9 +111,9 @@ def _bubble_metrics_figure(runs, path: Path, label) -> Path:
     from .reference import hysing_series
 
     plt = _mpl()
-    scene = scene_reference(runs[0][2])
-    case = hysing_case_of(runs[0][2])
-    ref = hysing_series(case) if scene in ("hysing1", "hysing2") else None
+    bench = [res for _, _, res in runs if scene_reference(res) in ("hysing1", "hysing2")]
+    case = hysing_case_of(bench[0]) if bench else 1
+    ref = hysing_series(case) if bench else None
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
         if ref is not None:
@@ -124,8 +124,8 @@ def _bubble_metrics_figure(runs, path: Path, label) -> Path:
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=7)
-    fig.suptitle(f"{runs[0][2].get('name', '')}: " + ("rising bubble against the benchmark" if ref is not None else
-                 "the lightest phase (no reference data for this scene)"))
+    fig.suptitle(f"{runs[0][2].get('name', '')}: " + ("the bubble, with the benchmark's reference for the runs of its scene"
+                 if ref is not None else "the bubble phase (no reference data for this scene)"))
     _save(fig, path)
     plt.close(fig)
     return path
@@ -141,8 +141,9 @@ def _shape_figure(runs, path: Path, label) -> Path | None:
         return None
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(5, 6))
-    if scene_reference(runs[0][2]) in ("hysing1", "hysing2"):
-        ref_pts = hysing_shape(hysing_case_of(runs[0][2]))
+    bench = [res for _, _, res in runs if scene_reference(res) in ("hysing1", "hysing2")]
+    if bench:
+        ref_pts = hysing_shape(hysing_case_of(bench[0]))
         ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
     for d, res, (t, lines) in shapes:
         color = None
@@ -165,7 +166,7 @@ def _tip_figure(runs, path: Path, label) -> Path:
 
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    if scene_reference(runs[0][2]) == "rayleigh_taylor":
+    if any(scene_reference(res) == "rayleigh_taylor" for _, _, res in runs):
         ref = layzer_tip()
         ax.plot(ref["t"], ref["y_tip"], "k-", lw=2, label="Layzer-type model (inviscid, derived)")
     for d, m, res in runs:
@@ -306,8 +307,25 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
         axes[0].legend(fontsize=7)
         out.append(_save(fig, out_dir / "compare_disorder.png"))
         plt.close(fig)
+    common = [k for k in runs[0][1] if k not in ("t", "step") and all(k in m for _, m, _ in runs)]
+    if common:  # every column the runs share, one panel each
+        cols = min(3, len(common))
+        rows = -(-len(common) // cols)
+        fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.2 * rows), squeeze=False)
+        for ax, key in zip(axes.ravel(), common):
+            for d, m, res in runs:
+                ax.plot(m["t"], m[key], "-", lw=1.2, label=_run_label(d, res))
+            ax.set_title(key, fontsize=9)
+            ax.set_xlabel("t [s]")
+            ax.grid(alpha=0.3)
+        for ax in axes.ravel()[len(common):]:
+            ax.set_visible(False)
+        axes.ravel()[0].legend(fontsize=7)
+        fig.tight_layout()
+        out.append(_save(fig, out_dir / "compare_metrics.png"))
+        plt.close(fig)
     if not out:
-        raise PlotError("none of the runs has a metric with reference data (bubble, y_tip) or disorder to compare")
+        raise PlotError("the runs share no metric column to compare")
     return out
 
 
