@@ -114,3 +114,24 @@ def test_refused_resume_changes_nothing_and_a_cut_checkpoint_is_skipped(tmp_path
     for k in ("x", "v", "p", "rho"):
         assert np.array_equal(a[k], b[k]), k
     assert (full / "metrics.csv").read_text() == (run / "metrics.csv").read_text()
+
+
+def test_sigint_is_recorded_in_the_run_log(tmp_path):
+    """Ctrl-C (SIGINT) during a run exits 130 and leaves a line in run.log saying where it stopped and which checkpoint
+    --resume continues from."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "warpsph", "run", "cases/couette.toml", "--dx", "0.0125", "--t-end", "1.0",
+                             "--output-every", "0.05", "--quiet", "--no-vtk", "--out", str(out)], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if (out / "checkpoints").is_dir() and len(list((out / "checkpoints").glob("ckpt_*.npz"))) >= 2:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    log = (out / "run.log").read_text()
+    assert "interrupted at t = " in log and "--resume continues from ckpt_" in log

@@ -147,6 +147,13 @@ def cmd_run(args) -> int:
         log.error("warpsph: simulation failed: %s", e)
         writer.close()
         return EXIT_FAILED
+    except KeyboardInterrupt:  # recorded in run.log too; the outputs and checkpoints written so far stay
+        progress.close()
+        ck = writer.latest_checkpoint()
+        log.error("interrupted at t = %.6g s (step %d)%s", sim.t, sim.steps,
+                  f"; --resume continues from {ck.name}" if ck is not None else "")
+        writer.close()
+        raise
     progress.close()
     writer.finish(sim)
     if case.output.png:
