@@ -14,6 +14,7 @@ from pathlib import Path
 
 EXIT_OK, EXIT_USAGE, EXIT_FAILED = 0, 2, 3
 log = logging.getLogger("warpsph")
+MANY_OUTPUTS = 10_000  # outputs (t_end / output.every) above which a run warns as it starts
 
 
 class _Parser(argparse.ArgumentParser):
@@ -119,6 +120,10 @@ def cmd_run(args) -> int:
     if case.output.png and args.no_vtk:  # the case asks for images, this run for no frames (warpsph sweep's points)
         log.warning("output.png: no PNG images with --no-vtk (they are rendered from the VTK frames)")
         case = dataclasses.replace(case, output=dataclasses.replace(case.output, png=False))
+    n_out = case.t_end / case.output_every
+    if n_out > MANY_OUTPUTS:
+        log.warning("output.every = %g s gives %.3g outputs to t_end = %g s (each a metrics row%s)", case.output_every, n_out,
+                    case.t_end, " and a VTK frame" if (case.output.vtk and not args.no_vtk) else "")
     out = Path(args.out) if args.out else Path("out") / case.name
     writer = RunWriter(out, case, args.device, resume=args.resume, overwrite=args.overwrite, vtk=False if args.no_vtk else None)
     try:

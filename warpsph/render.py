@@ -110,7 +110,8 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
 
 
 def render_run(run_dir: Path, field: str | None = None, frames: str = "all", every: int = 1) -> list[Path]:
-    """Render frames of a run folder to RUN/png/*.png (and RUN/png/run.gif with imageio)."""
+    """Render frames of a run folder to RUN/png/frame_NNNNN.png (and RUN/png/run.gif with imageio); with ``field`` given,
+    frame_NNNNN_<field>.png and run_<field>.gif, so that they do not replace the default images."""
     import tomllib
 
     from .io.vtk import read_pvd
@@ -141,16 +142,17 @@ def render_run(run_dir: Path, field: str | None = None, frames: str = "all", eve
         if bad:
             raise RenderError(f"--frames: frame {bad[0]} does not exist (0..{len(items) - 1})")
     out = []
+    tag = f"_{field}" if field is not None else ""  # a --field's images go beside the default ones, not over them
     for k in chosen:
         t, name = items[k]
-        out.append(render_frame(run_dir / name, run_dir / "png" / f"frame_{k:05d}.png", t, resolved, field))
+        out.append(render_frame(run_dir / name, run_dir / "png" / f"frame_{k:05d}{tag}.png", t, resolved, field))
     if len(out) > 1:
         try:
             import imageio.v2 as imageio
         except ImportError:
             pass
         else:
-            gif = run_dir / "png" / "run.gif"
+            gif = run_dir / "png" / f"run{tag}.gif"
             imageio.mimsave(gif, [imageio.imread(p) for p in out], duration=0.1)
             out.append(gif)
     return out
