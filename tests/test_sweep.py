@@ -109,3 +109,18 @@ def test_grid_list_values_stay_whole():
 
     assert parse_grid(["gravity=[0,-1],[0, -2]", "dx=0.05,0.025"]) == [("gravity", [[0, -1], [0, -2]]),
                                                                       ("dx", [0.05, 0.025])]
+
+
+def test_sweep_set_is_a_one_valued_grid_key(tmp_path):
+    """warpsph sweep --set KEY=VALUE applies to every point, names the point folders and is a sweep.csv column."""
+    out = tmp_path / "s"
+    r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid", "dx=0.05,0.025",
+                        "--set", "t_end=0.05", "--workers", "1"], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert r.returncode == 0, r.stderr
+    with open(out / "sweep.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 and all(row["t_end"] == "0.05" and row["status"] == "ok" for row in rows)
+    assert all("t_end=0.05" in row["point"] for row in rows)
+    r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid", "dx=0.05",
+                        "--set", "t_end"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 2 and "--set t_end: expected KEY=VALUE" in r.stderr

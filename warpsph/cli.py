@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("case")
     sw.add_argument("--out", required=True, help="sweep folder")
     sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2,...", help="values of one case key (repeatable)")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a case key for every point (repeatable): a grid key of one value, so it names the point folders")
     sw.add_argument("--device", default="cpu")
     sw.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a LocalCluster)")
     sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores, or GPUs for CUDA)")
@@ -232,7 +234,13 @@ def cmd_sweep(args) -> int:
     from .sweep import SweepError, sweep
 
     try:
-        path = sweep(args.case, Path(args.out), args.grid, device=args.device, scheduler=args.scheduler, workers=args.workers)
+        fixed = [s for s in args.set if "=" in s]
+        if len(fixed) < len(args.set):
+            raise SweepError(f"--set {next(s for s in args.set if '=' not in s)}: expected KEY=VALUE")
+        # each --set is a grid key with one value: it then names the point folders and is a column of sweep.csv, so a
+        # finished point of the same folder run without it is not taken for one run with it
+        path = sweep(args.case, Path(args.out), [*fixed, *args.grid], device=args.device, scheduler=args.scheduler,
+                     workers=args.workers)
     except SweepError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE
