@@ -547,27 +547,26 @@ def validate(case: Case) -> Case:
 DENSITY_RELAX_CSF = 0.01
 
 
-def body_accelerations(case: "Case") -> tuple[tuple[float, float], ...]:
-    """Each phase's body acceleration [m/s^2] under solver.hydrostatic (docs/method.md, "Hydrostatic split"). "full": the
-    case's gravity g. "split": g_p + (1 - rho_ref / rho0) g_w, where g_w is g along the directions closed by walls, g_p
-    along the periodic ones (a periodic pressure cannot balance it: Poiseuille's drive) and rho_ref the largest phase
-    density; the PPE's pressure is then p - rho_ref g_w . x. One fluid under "split" has g_p only."""
-    g = case.gravity
-    if case.solver.hydrostatic != "split":
-        return tuple((float(g[0]), float(g[1])) for _ in case.phases)
-    per = case.domain.periodic
-    gp = tuple(g[k] if per[k] else 0.0 for k in range(2))
-    gw = tuple(0.0 if per[k] else g[k] for k in range(2))
-    rho_ref = max(ph.rho0 for ph in case.phases)
-    return tuple(tuple(float(gp[k] + (1.0 - rho_ref / ph.rho0) * gw[k]) for k in range(2)) for ph in case.phases)
+def gravity_across_walls(case: "Case") -> tuple[float, float]:
+    """g_w: the case's gravity along the directions closed by walls (the rest, along periodic ones, no pressure can
+    balance: Poiseuille's drive) [m/s^2]."""
+    return tuple(0.0 if case.domain.periodic[k] else float(case.gravity[k]) for k in range(2))
+
+
+def body_acceleration(case: "Case") -> tuple[float, float]:
+    """The body acceleration every particle feels [m/s^2] (docs/method.md, "Hydrostatic split"): the case's gravity g under
+    solver.hydrostatic = "full"; under "split" (one fluid only) g - g_w, the PPE then solving for p - rho0 g_w . x."""
+    g, gw = case.gravity, gravity_across_walls(case)
+    split = case.solver.hydrostatic == "split"
+    return tuple(float(g[k]) - (gw[k] if split else 0.0) for k in range(2))
 
 
 def hydrostatic_part(case: "Case") -> tuple[float, tuple[float, float]]:
-    """(rho_ref, g_w): the pressure solve leaves out rho_ref g_w . x (solver.hydrostatic = "split"); (0, (0, 0)) otherwise."""
+    """(rho0, g_w): the pressure solve leaves out rho0 g_w . x (solver.hydrostatic = "split", one fluid); (0, (0, 0))
+    otherwise."""
     if case.solver.hydrostatic != "split":
         return 0.0, (0.0, 0.0)
-    per = case.domain.periodic
-    return max(ph.rho0 for ph in case.phases), tuple(0.0 if per[k] else float(case.gravity[k]) for k in range(2))
+    return case.phases[0].rho0, gravity_across_walls(case)
 
 
 def density_relaxation(case: "Case") -> float:

@@ -113,7 +113,7 @@ def predict_velocities(sim) -> None:
         inputs=[s.x, s.v, s.m, s.rho, s.phase, s.tag, s.n_wall, s.d_wall, s.v_wall, sim.phase_mu, sim.accel_extra,
                 nl.start, nl.nbr, sim.params, sim.dt_array, int(sim.case.solver.viscous == "cleary"),
                 int(sim.case.solver.viscosity_mean == "arithmetic"), sim.transpose_mode, sim.grad_v, int(sim.compensated),
-                sim.v_lo, int(sim.laplacian_correction), sim.lap_c, sim.g_body],
+                sim.v_lo, int(sim.laplacian_correction), sim.lap_c],
         outputs=[sim.v_star, sim.v_star_err],
         device=sim.device,
     )
@@ -159,7 +159,7 @@ def correct_velocities(sim, keep: float = 0.0) -> None:
         correct_velocity,
         dim=s.fluid_count,
         inputs=[s.x, sim.v_star, s.v, float(keep), s.p, sim.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, sim.params,
-                sim.dt_array, int(sim.compensated), sim.v_star_err, sim.g_body],
+                sim.dt_array, int(sim.compensated), sim.v_star_err],
         outputs=[sim.v_new, sim.v_new_err],
         device=sim.device,
     )

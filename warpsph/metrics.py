@@ -215,11 +215,14 @@ def compressive(sim, f=None) -> dict[str, float]:
     g = grad.numpy()[keep].astype(np.float64)
     dv, g2 = g[:, 0, 0] + g[:, 1, 1], (g ** 2).sum(axis=(1, 2))
     if not len(dv):
-        return {"div_share": float("nan"), "div_strain": float("nan")}
-    rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
-    limits = sim.stepper.limits(sim.u_max)  # the step's bound, not the last step landed on the output time
-    dt = min(limits.values()) if limits else (sim.last_report.dt if sim.last_report is not None else 0.0)
-    return {"div_share": float(rms_div / rms_grad) if rms_grad > 0 else 0.0, "div_strain": float(rms_div * dt)}
+        out = {"div_share": float("nan"), "div_strain": float("nan")}
+    else:
+        rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
+        limits = sim.stepper.limits(sim.u_max)  # the step's bound, not the last step landed on the output time
+        dt = min(limits.values()) if limits else (sim.last_report.dt if sim.last_report is not None else 0.0)
+        out = {"div_share": float(rms_div / rms_grad) if rms_grad > 0 else 0.0, "div_strain": float(rms_div * dt)}
+    sim.last_compressive = ((sim.steps, sim.t), out)  # Simulation.check_compressive reuses it at the same output
+    return out
 
 
 def net_flux(sim, f) -> dict[str, float]:

@@ -92,6 +92,12 @@ def scene_reference(resolved: dict) -> str | None:
     return None
 
 
+def _hysing_case_among(runs) -> int | None:
+    """The Hysing test case (1 or 2) of the first run whose scene is one, or None: the reference the overlay draws."""
+    scenes = [scene_reference(res) for _, _, res in runs]
+    return next((int(s[-1]) for s in scenes if s in ("hysing1", "hysing2")), None)
+
+
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -111,9 +117,8 @@ def _bubble_metrics_figure(runs, path: Path, label) -> Path:
     from .reference import hysing_series
 
     plt = _mpl()
-    bench = [res for _, _, res in runs if scene_reference(res) in ("hysing1", "hysing2")]
-    case = hysing_case_of(bench[0]) if bench else 1
-    ref = hysing_series(case) if bench else None
+    case = _hysing_case_among(runs)
+    ref = hysing_series(case) if case else None
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     for ax, key, name in zip(axes, ("y_c", "v_c", "circularity"), ("centre of mass y_c [m]", "rise velocity v_c [m/s]", "circularity [-]")):
         if ref is not None:
@@ -141,9 +146,9 @@ def _shape_figure(runs, path: Path, label) -> Path | None:
         return None
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(5, 6))
-    bench = [res for _, _, res in runs if scene_reference(res) in ("hysing1", "hysing2")]
-    if bench:
-        ref_pts = hysing_shape(hysing_case_of(bench[0]))
+    case = _hysing_case_among(runs)
+    if case:
+        ref_pts = hysing_shape(case)
         ax.plot(np.r_[ref_pts[:, 0], 1.0 - ref_pts[:, 0]], np.r_[ref_pts[:, 1], ref_pts[:, 1]], "k.", ms=1.5, label="MooNMD t = 3")
     for d, res, (t, lines) in shapes:
         color = None

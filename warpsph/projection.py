@@ -45,7 +45,6 @@ def correct_velocity(
     dt: wp.array(dtype=float),
     compensate: int,
     v_star_err: wp.array(dtype=wp.vec2),
-    g_body: wp.array(dtype=wp.vec2),
     v_new: wp.array(dtype=wp.vec2),
     v_new_err: wp.array(dtype=wp.vec2),
 ):
@@ -63,7 +62,7 @@ def correct_velocity(
             if tag[j] == TAG_FLUID:
                 g += pressure_gradient_pair(1.0 / theta[j], rho_i, rho[j], p[j] - p[i], gw)
             else:
-                jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_old[i], keep, v_wall[j], g_body[i], dt[0])
+                jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, v_old[i], keep, v_wall[j], prm.gravity, dt[0])
                 g += (prm.wall_volume / rho_i * jump) * gw
     v_new[i] = ui - dt[0] * g
     if compensate != 0:  # solver.compensated: the errors of both updates and the carried low part, together

@@ -16,7 +16,7 @@ import warp as wp
 
 from . import metrics as metrics_mod
 from .cases import build_particles, jitter_offsets
-from .config import Case, body_accelerations, density_relaxation, hydrostatic_part, velocity_expressions
+from .config import Case, body_acceleration, density_relaxation, hydrostatic_part, velocity_expressions
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler, PPESystem
@@ -90,10 +90,6 @@ class Simulation:
         dev = self.device
         n = self.state.particle_count
         self.phase_mu = wp.array(np.array([case.phase_mu(ph) for ph in case.phases], np.float32), dtype=float, device=dev)
-        # each particle's body acceleration (gravity, less its hydrostatic part under solver.hydrostatic = "split") [m/s^2]
-        acc = np.zeros((n, 2), np.float32)
-        acc[:nf] = np.array(body_accelerations(case), np.float32)[arrays["phase"][:nf]]
-        self.g_body = wp.array(acc, dtype=wp.vec2, device=dev)
         self.hydrostatic = hydrostatic_part(case)
         self.theta = wp.zeros(n, dtype=float, device=dev)
         self.r2_closest = wp.zeros(n, dtype=float, device=dev)  # squared distance to the closest fluid neighbour [m^2]
@@ -121,7 +117,7 @@ class Simulation:
         backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if self.device.startswith("cuda") else "host")
         graph = s.ppe_graph and self.device.startswith("cuda")
         self.assembler = PPEAssembler(nf, dev, renormalised=s.divergence == "renormalised", compatible=s.divergence == "compatible",
-                                      psi_backend=backend, graph=graph, g_body=self.g_body)
+                                      psi_backend=backend, graph=graph)
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
@@ -164,6 +160,7 @@ class Simulation:
         self.last_report: StepReport | None = None
         self._order_warned = float("inf")
         self._compressive_warned = 0.0
+        self.last_compressive: tuple | None = None  # ((steps, t), metrics.compressive's result) of its last call
         self._void_warned = 1.0
         self.u_max = float(np.sqrt((arrays["v"][:nf] ** 2).sum(axis=1).max()))  # the first step's CFL sees the initial field
         self.exact_velocity = (velocity_expressions("exact_velocity", case.exact_velocity, ("x", "y", "t"))
@@ -176,7 +173,7 @@ class Simulation:
         prm.dx = c.dx
         prm.radius = 3.0 * c.h
         prm.eta2 = c.solver.eta2_factor * c.h * c.h
-        prm.gravity = wp.vec2(*c.gravity)
+        prm.gravity = wp.vec2(*body_acceleration(c))  # g, less g_w under solver.hydrostatic = "split"
         prm.lower = wp.vec2(*c.domain.lower)
         prm.upper = wp.vec2(*c.domain.upper)
         prm.periodic_x = int(c.domain.periodic[0])
@@ -191,14 +188,14 @@ class Simulation:
     # ---------------------------------------------------------------------------------------------
     def fields(self) -> dict[str, np.ndarray]:
         """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls). p is the whole pressure: under
-        solver.hydrostatic = "split" the solved p plus rho_ref g_w . (x - the fluid's mean position), which keeps the
+        solver.hydrostatic = "split" the solved p plus rho0 g_w . (x - the fluid's mean position), which keeps the
         gauge (the fluid's volume-mean pressure zero; equal particle volumes)."""
         f = self.state.numpy()
-        rho_ref, gw = self.hydrostatic
-        if rho_ref > 0.0 and any(gw):
+        rho0, gw = self.hydrostatic
+        if rho0 > 0.0 and any(gw):
             nf = self.state.fluid_count
             x = f["x"][:nf]
-            f["p"][:nf] += rho_ref * ((x - x.mean(axis=0)) @ np.array(gw))
+            f["p"][:nf] += rho0 * ((x - x.mean(axis=0)) @ np.array(gw))
         return f
 
     def frame_fields(self) -> dict[str, np.ndarray]:
@@ -399,7 +396,8 @@ class Simulation:
         carries a compressive residue too small to count (div_strain 4e-5 per step in a 0.9 m deep tank of water at
         dx = 0.025). Stably stratified layers at low viscosity grow such a mode until voids open (docs/stability.md section 10):
         with outputs every 0.05 s the warning comes at t = 0.4 s there, the void stop at t = 1.4 s."""
-        c = metrics_mod.compressive(self)
+        memo = self.last_compressive  # the "compressive" metric of this output, when the case lists it
+        c = memo[1] if memo is not None and memo[0] == (self.steps, self.t) else metrics_mod.compressive(self)
         if c["div_share"] > COMPRESSIVE_SHARE_WARN and c["div_strain"] > max(COMPRESSIVE_STRAIN_WARN, 10.0 * self._compressive_warned):
             self._compressive_warned = c["div_strain"]
             log.warning("t = %.4g s (step %d): the velocity is mostly compression (rms div u = %.2f of rms |grad u|, changing "

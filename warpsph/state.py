@@ -34,7 +34,7 @@ class SphParams:
     dx: float  # initial particle spacing [m]
     radius: float  # kernel support 3h [m]
     eta2: float  # eta^2 of Eqs. 13 and 15 [m^2]
-    gravity: wp.vec2  # the case's gravity [m/s^2] (the kernels take each particle's body acceleration, Simulation.g_body)
+    gravity: wp.vec2  # body acceleration [m/s^2]: the case's gravity, less its part across walls with solver.hydrostatic = "split"
     lower: wp.vec2  # fluid box lower corner [m]
     upper: wp.vec2  # fluid box upper corner [m]
     periodic_x: int  # 1 when periodic in x

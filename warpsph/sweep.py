@@ -119,7 +119,7 @@ def _toml(v) -> str:
 
 def headline_errors(run_dir: Path) -> dict[str, float]:
     """The case's headline errors against its reference, from its metrics.csv."""
-    from .plot import hysing_case_of, read_metrics, read_resolved, scene_reference
+    from .plot import read_metrics, read_resolved, scene_reference
     from .reference import hysing_scores, layzer_tip
 
     m = read_metrics(run_dir)
@@ -134,7 +134,7 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
             out["velocity_l1_rel"] = float(m["velocity_l1"][-1]) / u
     scene = scene_reference(res)
     if "y_c" in m and scene in ("hysing1", "hysing2"):
-        s, scores = hysing_scores(m, hysing_case_of(res), t_end=min(3.0, float(m["t"][-1])))
+        s, scores = hysing_scores(m, int(scene[-1]), t_end=min(3.0, float(m["t"][-1])))
         out.update({k: abs(v) if k.startswith("err_") else v for k, v in scores.items()})
         out.update(s)
     if "y_tip" in m and scene == "rayleigh_taylor":

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import warp as wp
 
-from .config import Case, Solver, body_accelerations
+from .config import Case, Solver, body_acceleration
 from .state import SphParams
 
 BAD_NONFINITE = wp.constant(1)
@@ -115,7 +115,7 @@ class TimeStepper:
         nu_max = effective_nu_max(case)
         if nu_max > 0:
             fixed["viscous"] = s.visc * h * h / nu_max
-        g = max(math.hypot(*a) for a in body_accelerations(case))
+        g = math.hypot(*body_acceleration(case))
         if g > 0:
             fixed["body force"] = s.force * math.sqrt(h / g)
         st = case.surface_tension

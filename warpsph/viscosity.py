@@ -122,7 +122,6 @@ def predict_velocity(
     v_lo: wp.array(dtype=wp.vec2),
     lap_correct: int,
     lap_c: wp.array(dtype=float),
-    g_body: wp.array(dtype=wp.vec2),
     v_star: wp.array(dtype=wp.vec2),
     v_star_err: wp.array(dtype=wp.vec2),
 ):
@@ -162,7 +161,7 @@ def predict_velocity(
                 acc += (8.0 * coef * wp.dot(vab, r) / (rr * rr + prm.eta2)) * gw
             else:
                 acc += (coef * wp.dot(r, gw) / (rr * rr + prm.eta2)) * vab
-    d = dt[0] * (g_body[i] + acc + accel_extra[i])
+    d = dt[0] * (prm.gravity + acc + accel_extra[i])
     v_star[i] = vi + d
     if compensate != 0:  # solver.compensated: what the sum lost, and the velocity's carried low part
         v_star_err[i] = two_sum_err(vi, d, vi + d) + v_lo[i]

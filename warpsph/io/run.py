@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from ..config import Case, CaseError, body_accelerations, case_from_dict, case_to_dict, hydrostatic_part
+from ..config import Case, CaseError, case_from_dict, case_to_dict, gravity_across_walls
 from .files import atomic_save_npz, atomic_write_text
 from .vtk import have_pyvista, read_pvd, write_frame, write_pvd
 
@@ -183,8 +183,7 @@ class RunWriter:
                         "case is not checked against it", str(err).splitlines()[0])
             return
         old, new = _scene(old_case), _scene(self.case)
-        same_gravity = (body_accelerations(old_case) == body_accelerations(self.case)
-                        and not any(hydrostatic_part(old_case)[1]) and not any(hydrostatic_part(self.case)[1]))
+        same_gravity = not any(gravity_across_walls(self.case))  # (gravity and domain themselves are compared as keys)
         for key in sorted(set(old) | set(new)):
             if _resume_may_change(key) or (key == "solver.hydrostatic" and same_gravity):
                 continue  # (the two hydrostatic forms are one computation where no gravity crosses a wall)
@@ -278,8 +277,8 @@ class RunWriter:
         return files[-1] if files else None
 
     def _restore(self, sim) -> None:
-        """Restore the newest readable checkpoint (an unreadable one, e.g. cut short by a killed run, is skipped with a
-        warning for the one kept before it). Refused, naming the reason: a checkpoint of another scene (particle count),
+        """Restore the newest readable checkpoint (an unreadable one, a damaged file, is skipped with a warning for the one
+        kept before it; checkpoints are written atomically). Refused, naming the reason: a checkpoint of another scene (particle count),
         or a t_end before the checkpoint's time."""
         files = sorted((self.out / "checkpoints").glob("ckpt_*.npz"))[::-1]
         data = path = None
@@ -287,8 +286,9 @@ class RunWriter:
             try:
                 with np.load(path) as z:
                     data = {k: z[k] for k in z.files}
-                for key in ("t", "x", "fluid_count", "n_rows", "n_frames"):
-                    data[key]  # noqa: B018 (a checkpoint without them is not one)
+                missing = [k for k in ("t", "x", "fluid_count", "n_rows", "n_frames") if k not in data]
+                if missing:
+                    raise KeyError(f"no {missing[0]!r}: not a checkpoint")
                 break
             except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
                 log.warning("--resume: %s cannot be read (%s); trying the one before it", path.name, err)

@@ -107,7 +107,6 @@ def fill_ppe_rows(
     corr: wp.array(dtype=wp.mat22),
     x_old: wp.array(dtype=wp.vec2),
     keep_at_old: int,
-    g_body: wp.array(dtype=wp.vec2),
     indices: wp.array(dtype=wp.int32),
     data: wp.array(dtype=wp.float64),
     b: wp.array(dtype=wp.float64),
@@ -155,7 +154,7 @@ def fill_ppe_rows(
             diag += w
             k_out += 1
         else:
-            jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, u0i, keep, v_wall[j], g_body[i], h)  # p_B - p_a
+            jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, u0i, keep, v_wall[j], prm.gravity, h)  # p_B - p_a
             lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
     data[row] = diag
     div[i] = div_i
@@ -280,11 +279,9 @@ class PPEAssembler:
     """Owns the CSR buffers (grown as needed, reused between steps)."""
 
     def __init__(self, fluid_count: int, device, renormalised: bool = False, compatible: bool = False,
-                 psi_backend: str = "host", graph: bool = False, g_body=None):
+                 psi_backend: str = "host", graph: bool = False):
         self.n = fluid_count
         self.device = device
-        # each fluid particle's body acceleration, for the walls' hydrostatic pressure estimate (Simulation.g_body) [m/s^2]
-        self.g_body = g_body if g_body is not None else wp.zeros(fluid_count, dtype=wp.vec2, device=device)
         self.counts = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
         self.indptr = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
         self.indices = wp.zeros(1, dtype=wp.int32, device=device)
@@ -344,8 +341,7 @@ class PPEAssembler:
             fill_ppe_rows,
             dim=n,
             inputs=[s.x, v_star, s.v, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr, self.indptr, prm, dt,
-                    float(alpha), float(alpha_pos), float(keep), self.corr, s.x if x_old is None else x_old, int(x_old is not None),
-                    self.g_body],
+                    float(alpha), float(alpha_pos), float(keep), self.corr, s.x if x_old is None else x_old, int(x_old is not None)],
             outputs=[self.indices, self.data, self.b, self.div, self.b_relax],
             device=self.device,
         )
