@@ -4,9 +4,10 @@
 # plain sum, solver.compensated and solver.laplacian_correction, against their CPU numbers (docs/validation.md section 9:
 # L-inf / u_max at tau = 0.225 0.0386 / 0.0362 / 0.0083 %), metrics under $OUT/<tag>/.
 # (3) the Taylor-Green vortex at half the step under both rate forms (session 22).
-# Usage (after the two set-up calls of ../shared/device/README.md): DEADLINE=540 bash benchmarks/gpu_session21.sh
+# Usage (after the set-up calls of ../shared/device/README.md): DEADLINE=540 bash benchmarks/gpu_session21.sh
+# (SKIP_TESTS=1 leaves out (1), as gpu_session24.sh does after it ran every CUDA test)
 . "$(dirname "$0")/gpu_stage.sh"
-stage 300 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_poiseuille.py tests/test_couette.py \
+[ -n "${SKIP_TESTS:-}" ] || stage 300 timeout 240 python3 -m pytest -q -p no:cacheprovider tests/test_poiseuille.py tests/test_couette.py \
   tests/test_two_phase.py -k "cuda" 2>&1 | tail -n 8
 for spec in plain:- comp:solver.compensated=true lap:solver.laplacian_correction=true; do
   tag=${spec%%:*}; set_=${spec#*:}

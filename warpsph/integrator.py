@@ -134,6 +134,7 @@ def assemble_ppe(sim, alpha: float | None = None, keep: float | None = None, alp
         keep = shares[1] if keep is None else keep
     system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, alpha, keep, alpha_pos,
                                     old_positions(sim))
+    sim.last_system = system  # solve_ppe on the device backend solves it where it lies
     return csr_from_system(system)
 
 
@@ -144,7 +145,14 @@ def old_positions(sim):
 
 
 def solve_ppe(sim, A, b):
+    """Solve the PPE that assemble_ppe returned as (A, b): on the host backend with pyamg; on the device backend
+    (sim.device_ppe, CUDA) the same system is solved on the device from the arrays assemble_ppe left in sim.last_system,
+    as a step does (A, b are that system's host views)."""
     s = sim.state
+    if sim.device_ppe is not None:
+        rep = sim.device_ppe.solve(sim.last_system, sim.theta, s.p)
+        sim.p_host = s.p.numpy()[: s.fluid_count].astype(np.float64)
+        return rep
     nf = s.fluid_count
     vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
     p, rep = sim.pressure_solver.solve(A, b, sim.p_host, vol)

@@ -121,6 +121,7 @@ class Simulation:
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
+        self.last_system = None  # the PPE system the last integrator.assemble_ppe built (solve_ppe solves it on the device backend)
         self.device_ppe = None
         if backend == "device":
             from .ppe.device_amg import DevicePressureSolver
