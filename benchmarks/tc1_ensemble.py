@@ -11,6 +11,9 @@ Usage:
     python benchmarks/tc1_ensemble.py --dx 1/80 --members 6 --out out/ens80 [--first K] [--device cuda] [--set KEY=VALUE ...]
 A member whose folder holds a finished run is read, not rerun; one with checkpoints resumes (--deadline S stops
 starting members after S seconds, so a device call can end cleanly and the next one go on).
+    python benchmarks/tc1_ensemble.py --score RUN [RUN ...]
+scores finished run folders (any with metrics.csv and resolved.toml, e.g. seeds run apart or archived), grouped by their dx,
+with the standard error of each mean beside the spread.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import argparse
 import csv
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +50,48 @@ def member_errors(run: Path) -> tuple[dict, dict]:
     return e, bubble_errors(bubble_summary(t, y - drift, v - f, c), HYSING_TC1)
 
 
+def row_of(run: Path, member) -> dict:
+    e, ef = member_errors(run)
+    return {"member": member, **{f"err_{q}": 100 * e[f"err_{q}"] for q in KEYS},
+            **{f"fluxfree_err_{q}": 100 * ef[f"err_{q}"] for q in KEYS if ef},
+            **{q: x for q, x in e.items() if q.startswith("rms_")}}
+
+
+def summarise(rows: list[dict], dx: str) -> None:
+    """Mean ± sample standard deviation (and the mean's standard error) of each error over the rows of one dx."""
+    for pre, label in (("err_", "errors"), ("fluxfree_err_", "errors without the net flux")):
+        if not all(f"{pre}y_c_3" in r for r in rows):
+            continue
+        a = np.array([[r[f"{pre}{q}"] for q in KEYS] for r in rows])
+        sd = a.std(axis=0, ddof=1) if len(a) > 1 else np.full(3, np.nan)
+        print(f"dx = {dx}, {len(a)} members, {label}: "
+              + "  ".join(f"{q} {a[:, i].mean():+.3f} ± {sd[i]:.3f} % (se {sd[i] / np.sqrt(len(a)):.3f}; range {a[:, i].min():+.3f} … "
+                          f"{a[:, i].max():+.3f})" for i, q in enumerate(KEYS)))
+    rms = [q for q in ("rms_y_c", "rms_v_c", "rms_circularity") if all(q in r for r in rows)]
+    if rms:
+        a = np.array([[r[q] for q in rms] for r in rows])
+        sd = a.std(axis=0, ddof=1) if len(a) > 1 else np.full(len(rms), np.nan)
+        print(f"dx = {dx}, {len(a)} members, whole curves against MooNMD's series (rms in time): "
+              + "  ".join(f"{q[4:]} {a[:, i].mean():.3e} ± {sd[i]:.1e}" for i, q in enumerate(rms)))
+
+
+def score(runs: list[str]) -> int:
+    groups: dict[float, list[dict]] = {}
+    for r in map(Path, runs):
+        try:
+            dx = float(tomllib.loads((r / "resolved.toml").read_text())["dx"])
+            groups.setdefault(dx, []).append(row_of(r, r.name))
+        except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as err:
+            print(f"tc1_ensemble: error: {r}: not a finished run ({err})", file=sys.stderr)
+            return 2
+    for dx in sorted(groups, reverse=True):
+        summarise(groups[dx], f"1/{1 / dx:.0f}")
+    return 0
+
+
 def main() -> int:
+    if len(sys.argv) > 1 and sys.argv[1] == "--score":
+        return score(sys.argv[2:])
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default=str(ROOT / "cases/bubble_hysing_tc1.toml"))
     ap.add_argument("--dx", required=True)
@@ -73,10 +118,7 @@ def main() -> int:
         except (CaseError, OutputError) as err:
             print(f"tc1_ensemble: error: {err}", file=sys.stderr)
             return 2
-        e, ef = member_errors(run)
-        rows.append({"member": k, **{f"err_{q}": 100 * e[f"err_{q}"] for q in KEYS},
-                     **{f"fluxfree_err_{q}": 100 * ef[f"err_{q}"] for q in KEYS if ef},
-                     **{q: x for q, x in e.items() if q.startswith("rms_")}})
+        rows.append(row_of(run, k))
         print(f"member {k} ({(run / 'done').read_text().strip()}; this call {time.time() - tk:.0f} s): "
               + "  ".join(f"{q} {rows[-1][f'err_{q}']:+.3f} %" for q in KEYS), flush=True)
     if not rows:
@@ -85,20 +127,7 @@ def main() -> int:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    for pre, label in (("err_", "errors"), ("fluxfree_err_", "errors without the net flux")):
-        if f"{pre}y_c_3" not in rows[0]:
-            continue
-        a = np.array([[r[f"{pre}{q}"] for q in KEYS] for r in rows])
-        sd = a.std(axis=0, ddof=1) if len(a) > 1 else np.full(3, np.nan)
-        print(f"dx = {args.dx}, {len(a)} members, {label}: "
-              + "  ".join(f"{q} {a[:, i].mean():+.3f} ± {sd[i]:.3f} % (range {a[:, i].min():+.3f} … {a[:, i].max():+.3f})"
-                          for i, q in enumerate(KEYS)))
-    rms = [q for q in ("rms_y_c", "rms_v_c", "rms_circularity") if q in rows[0]]
-    if rms:
-        a = np.array([[r[q] for q in rms] for r in rows])
-        sd = a.std(axis=0, ddof=1) if len(a) > 1 else np.full(len(rms), np.nan)
-        print(f"dx = {args.dx}, {len(a)} members, whole curves against MooNMD's series (rms in time): "
-              + "  ".join(f"{q[4:]} {a[:, i].mean():.3e} ± {sd[i]:.1e}" for i, q in enumerate(rms)))
+    summarise(rows, args.dx)
     return 0
 
 
