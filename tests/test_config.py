@@ -88,6 +88,12 @@ def test_unknown_key_named(bad, key):
     ({"surface_tension": {"sigma": 1.0, "force": "average"}}, "surface_tension.force"),
     ({"surface_tension": {"sigma": 1.0, "curvature": "level-set"}}, "surface_tension.curvature"),
     ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),
+    # refused since 2026-12-21 (session 24): each did nothing, or something other than asked, without a word
+    ({"solver": {"seed": 3}}, "solver.seed"),
+    ({"output": {"png": True, "vtk": False}}, "output.png"),
+    ({"solver": {"dt_min": 0.1, "dt_max": 0.01}}, "solver.dt_min"),
+    ({"solver": {"density_relaxation_form": "position"}}, "solver.density_relaxation_form"),  # the term is off (alpha = 0)
+    ({"domain": {"periodic": [True, False]}, "metrics": ["couette_linf"], "walls": {"top": {"velocity": [1.0, 0.0]}}}, "metrics"),
 ])
 def test_bad_values_named(bad, key):
     """Out-of-range or mistyped values fail with the dotted key first."""

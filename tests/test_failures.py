@@ -135,3 +135,63 @@ def test_sigint_is_recorded_in_the_run_log(tmp_path):
     assert "Traceback" not in err
     log = (out / "run.log").read_text()
     assert "interrupted at t = " in log and "--resume continues from ckpt_" in log
+
+
+@pytest.mark.parametrize("sets", [["solver.divergence=\"compatible\""],
+                                  ["solver.density_relaxation_form=\"position\"", "solver.density_relaxation=0.05"]],
+                         ids=["compatible", "position"])
+def test_resume_is_bit_exact_with_extra_solves(sets):
+    """The compatible divergence's psi solves and the position form's own solve keep hierarchies and warm starts of their
+    own: a checkpoint starts them afresh in the uninterrupted run as a resume does, so the two agree bit for bit (before
+    Simulation.reset_solvers they differed by 1e-7 in v with the compatible divergence)."""
+    from warpsph.config import load_case
+    from warpsph.simulation import Simulation
+
+    case = load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets])
+    a = Simulation(case, "cpu")
+    a.advance_to(0.05)
+    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
+    a.reset_solvers()  # as RunWriter.checkpoint does
+    a.advance_to(0.1)
+    b = Simulation(case, "cpu")
+    b.restore_checkpoint(ck)
+    b.advance_to(0.1)
+    fa, fb = a.fields(), b.fields()
+    for k in ("x", "v", "p"):
+        assert np.array_equal(fa[k], fb[k]), k
+
+
+def _times(run):
+    import csv
+
+    with open(run / "metrics.csv") as f:
+        return [round(float(r["t"]), 9) for r in csv.DictReader(f)]
+
+
+def test_resume_from_the_first_checkpoint_writes_t0_once(tmp_path):
+    """A run stopped before its second checkpoint resumes from the one written with the t = 0 output: that output is not
+    written again (before 2026-12-21 metrics.csv got two t = 0 rows)."""
+    out = tmp_path / "r"
+    common = ["cases/couette.toml", "--out", str(out), "--dx", "0.05", "--t-end", "0.1", "--output-every", "0.05", "--quiet",
+              "--no-vtk", "--set", "output.checkpoint_every=1"]
+    assert run_cli("run", *common).returncode == 0
+    cks = sorted((out / "checkpoints").glob("ckpt_*.npz"))
+    assert cks[0].name == "ckpt_000000000.npz" and len(cks) == 2
+    cks[-1].unlink()  # as if the run had been killed after its first output
+    (out / "final.npz").unlink()
+    r = run_cli("run", *common, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert _times(out) == [0.0, 0.05, 0.1]
+
+
+def test_resume_with_a_new_output_interval(tmp_path):
+    """A resume may change output.every: the outputs go on from the checkpoint's time at the new interval, none skipped
+    (before, round(t / every) skipped 0.04 here: 0.03 / 0.02 = 1.5 rounds up)."""
+    out = tmp_path / "r"
+    common = ["cases/couette.toml", "--out", str(out), "--dx", "0.05", "--quiet", "--no-vtk"]
+    assert run_cli("run", *common, "--t-end", "0.03", "--output-every", "0.01").returncode == 0
+    r = run_cli("run", *common, "--t-end", "0.1", "--output-every", "0.02", "--resume")
+    assert r.returncode == 0, r.stderr
+    assert _times(out) == [0.0, 0.01, 0.02, 0.03, 0.04, 0.06, 0.08, 0.1]
+    text = (out / "run.log").read_text()
+    assert "with the pieces before the resume" in text  # the done line's total, which warpsph sweep reads

@@ -289,3 +289,20 @@ def test_resume_of_a_run_from_before_the_hydrostatic_split(tmp_path):
         RunWriter(out, periodic_case(**box, gravity=gravity, solver={"hydrostatic": "full"}), "cpu", resume=True).check_folder()
     out = _resume_folder(tmp_path / "tg", {k: v for k, v in tomllib.loads(resolved_toml(periodic_case(), "cpu")).items()})
     RunWriter(out, periodic_case(), "cpu", resume=True).check_folder()
+
+
+def test_metrics_do_not_depend_on_their_order():
+    """After a step a one-phase scene's number density is the predicted positions' (the step's PPE needed it there): the
+    metrics read it at the current positions whatever their order (before, "disorder" listed before "compressive" read the
+    stale one: theta_spread 0.04237 against 0.04167)."""
+    from pathlib import Path
+
+    from warpsph import metrics
+    from warpsph.config import load_case
+    from warpsph.simulation import Simulation
+
+    sim = Simulation(load_case(Path(__file__).resolve().parents[1] / "cases/taylor_green.toml", ["dx=0.04"]), "cpu")
+    sim.advance_to(0.05)
+    a = metrics.evaluate(sim, ["disorder", "compressive"])
+    b = metrics.evaluate(sim, ["compressive", "disorder"])
+    assert a == b

@@ -99,7 +99,7 @@ def test_compensated_resume_is_bit_exact():
     a = Simulation(case, "cpu")
     a.advance_to(0.01)
     ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.pressure_solver.reset()  # as RunWriter does at a checkpoint: the resumed run starts with a fresh hierarchy too
+    a.reset_solvers()  # as RunWriter does at a checkpoint: the resumed run starts with fresh hierarchies too
     assert np.any(ck["v_lo"] != 0.0) and np.any(ck["x_lo"] != 0.0)
     a.advance_to(0.02)
     b = Simulation(case, "cpu")

@@ -124,3 +124,31 @@ def test_sweep_set_is_a_one_valued_grid_key(tmp_path):
     r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid", "dx=0.05",
                         "--set", "t_end"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 2 and "--set t_end: expected KEY=VALUE" in r.stderr
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--grid", "=1,2"], "--grid =1,2: empty key"),
+    (["--grid", "dx=0.05,0.05"], "a value is given twice"),
+    (["--grid", "dx=0.05", "--grid", "dx=0.1"], "given twice"),
+    (["--set", "dx=0.1", "--grid", "dx=0.05"], "--set and --grid both give dx"),
+    (["--set", "t_end=0.1,0.2", "--grid", "dx=0.1"], "one value expected"),
+])
+def test_sweep_refuses_a_grid_that_runs_a_folder_twice_or_drops_a_key(tmp_path, args, says):
+    """Repeated keys or values would run one folder twice at once (or silently drop a --set): exit 2, one line, no folder."""
+    r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(tmp_path / "s"), *args],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 2 and says in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "s").exists()
+
+
+def test_logged_wall_of_a_resumed_point(tmp_path):
+    """sweep.csv's wall_s of a resumed point is the total of its pieces that the last 'done' line gives."""
+    from warpsph.sweep import _logged_wall
+
+    (tmp_path / "run.log").write_text(
+        "2026-12-21 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n"
+        "2026-12-21 10:01:00,000 INFO done: 17 steps to t = 0.1 s in 20.0 s on cuda:0 (31.5 s with the pieces before the resume); "
+        "outputs in x\n")
+    assert _logged_wall(tmp_path) == 31.5
+    (tmp_path / "run.log").write_text("2026-12-21 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n")
+    assert _logged_wall(tmp_path) == 12.5

@@ -10,6 +10,7 @@ velocity and the diagonal normal of its corner.
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -17,12 +18,19 @@ import numpy as np
 from .config import Case, CaseError, Fill, velocity_expressions
 from .state import Tag
 
+log = logging.getLogger("warpsph")
+
 
 def lattice(case: Case) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
     lo = np.array(case.domain.lower, float)
     hi = np.array(case.domain.upper, float)
     counts = np.maximum(1, np.rint((hi - lo) / case.dx).astype(int))
     spacing = (hi - lo) / counts
+    for k, axis in enumerate("xy"):
+        if abs(spacing[k] - case.dx) > 1e-6 * case.dx:
+            log.warning("dx = %g m does not divide the box along %s (%g m): the lattice there is %d sites %.6g m apart, while h "
+                        "is taken from dx; a dx of (box side) / n avoids the mismatch", case.dx,
+                        axis, hi[k] - lo[k], counts[k], spacing[k])
     gx = lo[0] + (np.arange(counts[0]) + 0.5) * spacing[0]
     gy = lo[1] + (np.arange(counts[1]) + 0.5) * spacing[1]
     X, Y = np.meshgrid(gx, gy, indexing="xy")

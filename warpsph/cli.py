@@ -1,6 +1,6 @@
 """Command line: ``warpsph run|info|render|plot`` (``python -m warpsph``).
 
-Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.
+Exit status: 0 success, 2 bad input or usage, 3 the simulation failed, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -38,10 +38,10 @@ def _positive_float(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="warpsph", description="2D incompressible multiphase SPH (projection method) on CPU and CUDA.",
-                epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.")
+                epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed, 130 interrupted.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     r = sub.add_parser("run", help="run a case to t_end", description="Run a case file to its t_end, writing a run folder.",
-                       epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed.")
+                       epilog="Exit status: 0 success, 2 bad input or usage, 3 the simulation failed, 130 interrupted.")
     r.add_argument("case", help="case file (TOML), e.g. cases/couette.toml")
     r.add_argument("--out", help="run folder (default out/<case name>)")
     r.add_argument("--dx", type=_positive_float, help="particle spacing [m] (a number or a fraction like 1/80)")
@@ -171,7 +171,10 @@ def cmd_run(args) -> int:
                 log.info("wrote %s", path)
         except RenderError as e:
             log.warning("no PNG images: %s", e)
-    log.info("done: %d steps to t = %g s in %.1f s on %s; outputs in %s", summary.steps, summary.t, summary.wall_s, summary.device, out)
+    before = (f" ({summary.wall_total_s:.1f} s with the pieces before the resume)"
+              if summary.wall_total_s > summary.wall_s + 0.05 else "")  # a resumed run: warpsph sweep reads this total
+    log.info("done: %d steps to t = %g s in %.1f s on %s%s; outputs in %s", summary.steps, summary.t, summary.wall_s, summary.device,
+             before, out)
     writer.close()
     return EXIT_OK
 
@@ -239,8 +242,8 @@ def cmd_sweep(args) -> int:
             raise SweepError(f"--set {next(s for s in args.set if '=' not in s)}: expected KEY=VALUE")
         # each --set is a grid key with one value: it then names the point folders and is a column of sweep.csv, so a
         # finished point of the same folder run without it is not taken for one run with it
-        path = sweep(args.case, Path(args.out), [*fixed, *args.grid], device=args.device, scheduler=args.scheduler,
-                     workers=args.workers)
+        path = sweep(args.case, Path(args.out), args.grid, device=args.device, scheduler=args.scheduler, workers=args.workers,
+                     fixed_items=tuple(fixed))
     except SweepError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE

@@ -211,7 +211,7 @@ class Solver:
     ppe_rebuild_every: int = 100  # ... and at least this often [steps]
     ppe_graph: bool = True  # device backend: capture the whole PPE solve in one (CUDA) graph, replayed every step
     pressure_gauge: str = "mean"  # closed/periodic boxes: the volume-weighted mean fluid pressure is 0
-    seed: int = 0  # reserved for random perturbations; written to resolved.toml
+    seed: int = 0  # unused (reserved once; older resolved.toml files carry 0): the start's seed is the case's top-level seed
 
 
 @dataclass(frozen=True)
@@ -397,6 +397,8 @@ def validate(case: Case) -> Case:
         if key == "dt_max" and val == math.inf:
             continue
         _positive(f"solver.{key}", val)
+    if s.dt_min >= s.dt_max:
+        _fail("solver.dt_min", f"{s.dt_min:g} s is not below solver.dt_max = {s.dt_max:g} s (a step below dt_min stops the run)")
     if s.visc > VISC_STABLE:
         _fail("solver.visc", f"{s.visc:g} is above {VISC_STABLE:g}, the explicit viscous update's stability limit "
               "(nu dt / h^2 <= 0.517 for the quintic kernel; docs/stability.md section 2)")
@@ -506,10 +508,14 @@ def validate(case: Case) -> Case:
             # between two other phases would carry no tension
             _fail("surface_tension", f"supports two phases, got {len(case.phases)}: one sigma and one colour function "
                                      "(the heaviest phase against the rest) cannot give every interface its tension")
+    if case.solver.seed != 0:
+        _fail("solver.seed", f"not used (got {case.solver.seed}); the random numbers of a jittered start are the top-level `seed`")
     _non_negative("shifting.coefficient", case.shifting.coefficient)
     if not 0.0 <= case.shifting.interface_factor <= 1.0:
         _fail("shifting.interface_factor", f"must lie in [0, 1], got {case.shifting.interface_factor:g}")
     o = case.output
+    if o.png and not o.vtk:
+        _fail("output.png", "the images are rendered from the VTK frames: set output.vtk = true too")
     _positive("output.every", o.every)
     _positive("output.checkpoint_every", o.checkpoint_every)
     _positive("output.progress_every", o.progress_every)
@@ -520,6 +526,9 @@ def validate(case: Case) -> Case:
         bottom, top = case.wall("bottom"), case.wall("top")
         if not d.periodic[0] or bottom is None or top is None:
             _fail("metrics", "couette_linf needs a domain periodic in x with bottom and top walls")
+        if top.velocity[0] == 0.0 or bottom.velocity[0] != -top.velocity[0] or top.velocity[1] != 0.0 or bottom.velocity[1] != 0.0:
+            _fail("metrics", "couette_linf scores the start-up flow between walls moving at -V (bottom) and +V (top) along x, "
+                             f"V != 0; the walls move at {bottom.velocity[0]:g} and {top.velocity[0]:g} m/s")
     if case.exact_velocity is not None:
         _check_expressions("exact_velocity", case.exact_velocity, ("x", "y", "t"))
     if "velocity_error" in case.metrics and case.exact_velocity is None:
@@ -536,6 +545,9 @@ def validate(case: Case) -> Case:
             case.solver, hydrostatic="split" if len(case.phases) == 1 else "full"))
     if case.solver.density_relaxation is None:  # resolved here, so resolved.toml names the value that ran
         case = dataclasses.replace(case, solver=dataclasses.replace(case.solver, density_relaxation=density_relaxation(case)))
+    if case.solver.density_relaxation_form == "position" and case.solver.density_relaxation == 0.0:
+        _fail("solver.density_relaxation_form", '"position" is the form of the density-invariance term, which is off here '
+                                                "(solver.density_relaxation = 0; by default it is on only with a surface tension)")
     return case
 
 

@@ -183,9 +183,8 @@ def closest_pair(x: np.ndarray) -> float:
 
 
 def disorder(sim, f) -> dict[str, float]:
-    """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density."""
-    if sim.steps == 0:  # before the first step a one-phase scene has computed no number density yet
-        sim.refresh_diagnostics()
+    """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density (at the current
+    positions: evaluate's frame_fields recomputed it)."""
     theta = sim.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
     return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 
@@ -199,8 +198,10 @@ def compressive(sim, f=None) -> dict[str, float]:
     An incompressible flow keeps div_share small (measured at the end of runs: 0.02 for the Taylor-Green vortex at 50
     across, 0.07 for Hysing TC1 at 1/40, 0.02 for a lid-driven cavity). Near 1 the projection is not holding the flow
     incompressible: layers of fluid moving up and down as wholes, as in the stably stratified layers of
-    docs/stability.md section 10. Simulation.check_compressive warns on it."""
-    sim.refresh_diagnostics()
+    docs/stability.md section 10. Simulation.check_compressive warns on it. (The neighbours and the number density are at
+    the current positions: evaluate's frame_fields recomputed them, and a call without f does it here.)"""
+    if f is None:
+        sim.refresh_diagnostics()
     s, nf, nl = sim.state, sim.state.fluid_count, sim.neighbors
     grad = wp.zeros(nf, dtype=wp.mat22, device=sim.device)  # the difference-form grad u over fluid neighbours (the PPE source's)
     wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],

@@ -16,7 +16,7 @@ import warp as wp
 
 from . import metrics as metrics_mod
 from .cases import build_particles, jitter_offsets
-from .config import Case, body_acceleration, density_relaxation, hydrostatic_part, velocity_expressions
+from .config import Case, Solver, body_acceleration, density_relaxation, hydrostatic_part, velocity_expressions
 from .integrator import PhaseTimer, StepReport, step
 from .neighbors import NeighborList
 from .ppe.assemble import PPEAssembler, PPESystem
@@ -58,6 +58,7 @@ class RunSummary:
     particle_count: int
     fluid_count: int
     device: str
+    wall_total_s: float = float("nan")  # wall_s plus the pieces before a resume (their checkpoint's wall time)
 
 
 def resolve_device(name: str | None) -> str:
@@ -121,10 +122,17 @@ class Simulation:
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
         self.p_host = np.zeros(nf)
+        self.wall_before = 0.0  # the time loop's wall time before a resume (restore_checkpoint)
+        self._run_t0 = None
         self.last_system = None  # the PPE system the last integrator.assemble_ppe built (solve_ppe solves it on the device backend)
         self.device_ppe = None
         if backend == "device":
             from .ppe.device_amg import DevicePressureSolver
+
+            unused = [k for k in ("ppe_precond", "ppe_amg", "ppe_auto_threshold") if getattr(s, k) != getattr(Solver(), k)]
+            if unused:
+                log.warning("solver.%s: chooses the host PPE solver; the device backend (solver.ppe_backend, \"auto\" on CUDA) "
+                            "always uses its Ruge-Stuben AMG-PCG (docs/method.md, PPE)", ", solver.".join(unused))
 
             self.device_ppe = DevicePressureSolver(nf, dev, s.ppe_tol, s.ppe_maxiter, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                                   graph=graph)
@@ -200,10 +208,12 @@ class Simulation:
         return f
 
     def frame_fields(self) -> dict[str, np.ndarray]:
-        """Fields written to a VTK frame (the phase colour is added by the two-phase module)."""
+        """Fields written to a VTK frame and read by the metrics, at the current positions: the neighbours, the number
+        density (and the colour) are recomputed first, since after a step they hold the values at the predicted positions
+        r*, where the step's PPE needed them (the phase colour is added by the two-phase module)."""
+        self.refresh_diagnostics()
         f = self.fields()
         if self.interface is not None:
-            self.refresh_diagnostics()
             f["color"] = self.interface.color_host(self)
         return f
 
@@ -262,7 +272,7 @@ class Simulation:
         return {
             "x": s.x.numpy(), "v": s.v.numpy(), "p": s.p.numpy(), "rho": s.rho.numpy(),
             "p_host": self.device_ppe.p.numpy() if self.device_ppe is not None else self.p_host, "t": np.float64(self.t), "steps": np.int64(self.steps),
-            "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count),
+            "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count), "wall_s": np.float64(self.wall_elapsed()),
             **({"x_lo": self.x_lo.numpy(), "v_lo": self.v_lo.numpy()} if self.compensated else {}),
         }
 
@@ -287,9 +297,19 @@ class Simulation:
         else:
             self.x_lo.zero_()
             self.v_lo.zero_()
+        self.wall_before = float(data["wall_s"]) if "wall_s" in data else 0.0
+        self.reset_solvers()
+
+    def reset_solvers(self) -> None:
+        """Start every linear solve afresh (hierarchy and warm start): called at each checkpoint and at a resume from one,
+        so that a resumed run takes the same steps as the uninterrupted one (the PPE's warm start is in the checkpoint)."""
         self.pressure_solver.reset()
-        if self.relax_solver is not None:
-            self.relax_solver.reset()
+        self.relax_solver = None  # rebuilt at its next use, from a zero warm start (relax_displacement)
+        self.assembler.reset_solvers()
+
+    def wall_elapsed(self) -> float:
+        """Wall time of the time loop so far, the pieces before a resume included (from their checkpoint)."""
+        return self.wall_before + (time.perf_counter() - self._run_t0 if self._run_t0 is not None else 0.0)
 
     def choose_dt(self, t_target: float) -> tuple[float, str]:
         limits = self.stepper.limits(self.u_max)
@@ -449,11 +469,11 @@ class Simulation:
 
     def run(self, writer=None, progress=None) -> RunSummary:
         """Advance to t_end, writing an output at every output time."""
-        t0 = time.perf_counter()
+        t0 = self._run_t0 = time.perf_counter()
         every = self.case.output_every
-        if writer is not None and self.steps == 0:
+        if writer is not None and self.steps == 0 and not writer.rows:  # a resume from the step-0 checkpoint has its t = 0 row
             writer.output(self)
-        k = round(self.t / every)
+        k = math.floor(self.t / every + 1e-9)  # the last output time at or before t (a resume may change the interval)
         while self.t < self.case.t_end - 1e-12 * self.case.t_end:
             k += 1
             target = min(k * every, self.case.t_end)
@@ -464,7 +484,9 @@ class Simulation:
                 writer.output(self)
             self.check_compressive()
         wall = time.perf_counter() - t0
-        return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device)
+        self._run_t0 = None
+        return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device,
+                          self.wall_before + wall)
 
 
 def ohnesorge(case: Case) -> tuple[float, float]:

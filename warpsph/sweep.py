@@ -58,16 +58,27 @@ def _split_values(text: str) -> list[str]:
     return parts + [cur]
 
 
-def parse_grid(items: list[str]) -> list[tuple[str, list]]:
+def parse_grid(items: list[str], flag: str = "--grid") -> list[tuple[str, list]]:
+    """KEY=v1,v2,... items as (key, values); a key given twice, a value given twice (both would run one folder twice)
+    or an unreadable item is a SweepError naming it."""
     grid = []
     for item in items:
         if "=" not in item:
-            raise SweepError(f"--grid {item}: expected key=v1,v2,...")
+            raise SweepError(f"{flag} {item}: expected key=v1,v2,...")
         key, _, vals = item.partition("=")
-        values = [parse_override(f"{key}={v.strip()}")[1] for v in _split_values(vals) if v.strip()]
+        key = key.strip()
+        try:
+            values = [parse_override(f"{key}={v.strip()}")[1] for v in _split_values(vals) if v.strip()]
+        except CaseError as e:
+            raise SweepError(f"{flag} {item}: {str(e).split(': ', 1)[-1]}") from None  # the reason, without parse_override's "--set K"
         if not values:
-            raise SweepError(f"--grid {item}: no values")
-        grid.append((key.strip(), values))
+            raise SweepError(f"{flag} {item}: no values")
+        if key in [k for k, _ in grid]:
+            raise SweepError(f"{flag} {item}: the key {key} is given twice (in --set or --grid)")
+        names = [point_name({key: v}) for v in values]
+        if len(set(names)) < len(names):
+            raise SweepError(f"{flag} {item}: a value is given twice")
+        grid.append((key, values))
     return grid
 
 
@@ -170,9 +181,29 @@ def make_client(scheduler: str | None, workers: int | None, device: str):
     return Client(cluster)
 
 
+def point_device(device: str, i: int) -> str:
+    """The device of the i-th point run on Dask: "cuda" spreads the points over the host's GPUs in turn (cuda:0, cuda:1,
+    ...; make_client starts one worker per GPU); any other name is used as given."""
+    if device != "cuda":
+        return device
+    import warp as wp
+
+    n = wp.get_cuda_device_count()
+    return f"cuda:{i % n}" if n > 1 else device
+
+
 def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", scheduler: str | None = None,
-          workers: int | None = None) -> Path:
-    grid = parse_grid(grid_items)
+          workers: int | None = None, fixed_items: tuple[str, ...] = ()) -> Path:
+    """fixed_items: KEY=VALUE (warpsph sweep --set), each a grid key of one value (it names the point folders and is a column
+    of sweep.csv)."""
+    fixed = parse_grid(list(fixed_items), "--set")
+    for (key, values), item in zip(fixed, fixed_items):
+        if len(values) > 1:
+            raise SweepError(f"--set {item}: one value expected (a list is written [a, b]; several values are a --grid)")
+    grid = fixed + [(k, v) for k, v in parse_grid(grid_items)]
+    both = sorted({k for k, _ in fixed} & {k for k, _ in grid[len(fixed):]})
+    if both:
+        raise SweepError(f"--set and --grid both give {both[0]}")
     keys = [k for k, _ in grid]
     points = [dict(zip(keys, combo)) for combo in itertools.product(*[v for _, v in grid])]
     # validate every point before anything runs
@@ -198,7 +229,7 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
             records.append(run_point(case, p, str(d), device))
     elif todo:
         log.info("sweep: %d points on %s", len(todo), client)
-        futs = [client.submit(run_point, case, p, str(d), device, pure=False) for p, d in todo]
+        futs = [client.submit(run_point, case, p, str(d), point_device(device, i), pure=False) for i, (p, d) in enumerate(todo)]
         for fut in futs:
             try:
                 records.append(fut.result())
@@ -239,11 +270,17 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
 
 
 def _logged_wall(run_dir: Path | None) -> float:
-    """The simulation's own wall time from run.log ('done: ... in X s'), summed over resumed pieces."""
+    """The simulation's own wall time from run.log's last 'done: ... in X s' line; for a resumed run, the total that line
+    gives with the pieces before the resume (each piece's time up to the checkpoint the next one resumed from: work that a
+    killed piece did after its last checkpoint was done again and is not counted twice)."""
     if run_dir is None or not (run_dir / "run.log").is_file():
         return float("nan")
-    hits = re.findall(r"done: \d+ steps to t = \S+ s in ([\d.]+) s", (run_dir / "run.log").read_text())
-    return float(hits[-1]) if hits else float("nan")
+    hits = re.findall(r"done: \d+ steps to t = \S+ s in ([\d.]+) s on \S+?(?: \(([\d.]+) s with the pieces before the resume\))?;",
+                      (run_dir / "run.log").read_text())
+    if not hits:
+        return float("nan")
+    piece, total = hits[-1]
+    return float(total or piece)
 
 
 def plot_sweep(sweep_dir: Path) -> list[Path]:

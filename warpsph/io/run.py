@@ -264,7 +264,7 @@ class RunWriter:
         path = self.out / "checkpoints" / f"ckpt_{sim.steps:09d}.npz"
         atomic_save_npz(path, **sim.checkpoint_arrays(), n_frames=len(self.frames), n_rows=len(self.rows))
         self.last_checkpoint_t = sim.t
-        sim.pressure_solver.reset()  # the resumed run starts with a fresh hierarchy too: same numbers
+        sim.reset_solvers()  # the resumed run starts with fresh hierarchies and warm starts too: same numbers
         old = sorted((self.out / "checkpoints").glob("ckpt_*.npz"))[:-2]
         for f in old:
             f.unlink()
@@ -359,6 +359,9 @@ def run_member(case: Case, out: Path, device: str, member: int = 0, eps: float =
                 writer.start(sim)
             if member > 0 and not resume:
                 sim.jitter(eps, member)
+                log.info("ensemble member %d: the fluid particles moved by %g dx at the start (Simulation.jitter, seed %d), which "
+                         "resolved.toml does not record: the member is repeated by its script (--first %d), not by "
+                         "`warpsph run resolved.toml`", member, eps, member, member)
             summary = sim.run(writer=writer)
             writer.finish(sim)
         finally:

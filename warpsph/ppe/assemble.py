@@ -318,6 +318,19 @@ class PPEAssembler:
             # ||L psi - V G|| / ||V G|| (V G without its mean), as the solver measured them
             self.psi_residual = 0.0
 
+    def reset_solvers(self) -> None:
+        """Forget the psi solves' hierarchies and warm starts (at a checkpoint, and at a resume from one, so that a resumed run
+        repeats the uninterrupted one)."""
+        if not self.compatible:
+            return
+        if self.psi_backend == "device":
+            for solver in self.psi_solvers:
+                solver.reset()
+                solver.p.zero_()
+        else:
+            self.psi_solver.reset()
+            self.psi_host[:] = 0.0
+
     def assemble(self, sim_state, theta, v_star, nl, prm, dt, alpha: float, keep: float = 0.0, alpha_pos: float = 0.0,
                  x_old=None) -> PPESystem:
         """alpha: this step's density-invariance coefficient in b (Simulation.ppe_shares); keep: the share of

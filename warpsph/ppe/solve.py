@@ -94,7 +94,7 @@ class PressureSolver:
                 self.lu = sla.splu(Areg, permc_spec="COLAMD")
             except RuntimeError as e:  # SuperLU: "Factor is exactly singular"
                 raise_if_split(A, f"LU: {e}")
-                raise
+                raise PPEError(f"the PPE matrix cannot be factorised (solver.ppe_precond = \"lu\": {e})") from None
             self.lu_op = sla.LinearOperator(A.shape, matvec=self.lu.solve, dtype=np.float64)
             self.ml = self.lu_op
             self.steps_since_build = 0
