@@ -150,9 +150,9 @@ def solve_ppe(sim, A, b):
     as a step does (A, b are that system's host views)."""
     s = sim.state
     if sim.device_ppe is not None:
-        rep = sim.device_ppe.solve(sim.last_system, sim.theta, s.p)
-        sim.p_host = s.p.numpy()[: s.fluid_count].astype(np.float64)
-        return rep
+        if sim.last_system is None:
+            raise RuntimeError("solve_ppe on the device backend solves the system of the last assemble_ppe: call that first")
+        return sim.device_ppe.solve(sim.last_system, sim.theta, s.p)
     nf = s.fluid_count
     vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
     p, rep = sim.pressure_solver.solve(A, b, sim.p_host, vol)

@@ -121,7 +121,7 @@ class Simulation:
                                       psi_backend=backend, graph=graph)
         self.pressure_solver = PressureSolver(s.ppe_tol, s.ppe_maxiter, s.ppe_amg, s.ppe_rebuild_factor, s.ppe_rebuild_every,
                                               s.ppe_precond, s.ppe_auto_threshold)
-        self.p_host = np.zeros(nf)
+        self.p_host = np.zeros(nf)  # the host backend's warm start (float64); the device backend keeps its own, device_ppe.p
         self.wall_before = 0.0  # the time loop's wall time before a resume (restore_checkpoint)
         self._run_t0 = None
         self.last_system = None  # the PPE system the last integrator.assemble_ppe built (solve_ppe solves it on the device backend)
