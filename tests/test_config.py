@@ -109,6 +109,11 @@ def test_overrides_typed(tmp_path):
     assert c.dx == 0.025 and c.solver.ppe_tol == 1e-6 and c.output.vtk is False
     with pytest.raises(CaseError, match="solver.nope"):
         load_case(p, ["solver.nope=1"])
+    # a case without [[phase]] tables has one phase named "fluid", which --set reaches by that name (since 2026-12-21)
+    assert load_case(p, ["phase.fluid.rho0=2"]).phases[0].rho0 == 2.0
+    assert load_case(p, ["phase.fluid.rho0=1.0"]).phases == load_case(p).phases
+    with pytest.raises(CaseError, match="no phase named 'water'"):
+        load_case(p, ["phase.water.rho0=2"])
 
 
 @pytest.mark.parametrize("text", ["", "   \n", "dx = = 1", "\x00\x01\xff\xfe", "[[phase]\nname='a'", "dx = 0.05\ndx = 0.1"])

@@ -833,6 +833,8 @@ def apply_overrides(data: dict, overrides: dict[str, Any] | list[str] | None) ->
             if part == "phase":
                 # phase.<name>.<key>
                 name = parts[k + 1] if k + 1 < len(parts) else ""
+                if name == "fluid" and "phase" not in node and "phases" not in node:
+                    node["phase"] = [{"name": "fluid"}]  # a case without [[phase]] tables: its one phase, Phase()'s defaults
                 for ph in node.get("phase", []):
                     if ph.get("name", "fluid") == name:
                         node = ph
