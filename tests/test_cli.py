@@ -72,6 +72,8 @@ def test_resolved_toml_reproduces_run(couette_run, tmp_path):
     ["run", "cases/couette.toml", "--png", "--no-vtk"],
     ["run", "cases/couette.toml", "--resume", "--overwrite"],
     ["run", "cases/couette.toml", "--png", "--png-every", "0"],
+    ["run", "cases/couette.toml", "--dx", "1e-300"],  # a mistyped dx: refused before any array is allocated
+    ["run", "cases/couette.toml", "--dx", "1e-5"],  # 5e9 sites
     ["run", "no/such/case.toml"],
     ["frobnicate"],
     [],
@@ -128,3 +130,13 @@ def test_build_time_case_error_names_the_file(tmp_path):
     r = run_cli("run", str(case), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert f"warpsph: error: {case}: phase[1].fill: covers no lattice site" in r.stderr
+
+
+def test_set_up_warnings_reach_run_log(tmp_path):
+    """Warnings said before run.log exists (the case's outputs, the lattice) are in run.log too, which keeps everything
+    the run reported."""
+    out = tmp_path / "o"
+    r = run_cli("run", "cases/couette.toml", "--out", str(out), "--dx", "0.03", "--t-end", "0.005", "--quiet", "--no-vtk")
+    assert r.returncode == 0, r.stderr
+    log = (out / "run.log").read_text()
+    assert "does not divide the box along x" in log and "does not divide the box along y" in log

@@ -36,8 +36,11 @@ def couette_antisymmetric(y: np.ndarray, t: float, v: float, nu: float, height: 
     decay = np.exp(-(j**2) * np.pi**2 * nu * t / height**2)
     keep = decay > 1e-18
     j, decay = j[keep], decay[keep]
-    if len(j):
-        u = u + (4.0 * v / np.pi) * (np.sin(np.pi * np.outer(eta, j)) @ (decay / j))
+    if len(j) and eta.size:
+        w = decay / j
+        step = max(1, 2**22 // len(j))  # points per block: the sine table stays ~32 MB however many particles
+        series = np.concatenate([np.sin(np.pi * np.outer(eta.ravel()[i:i + step], j)) @ w for i in range(0, eta.size, step)])
+        u = u + (4.0 * v / np.pi) * series.reshape(eta.shape)
     return u
 
 

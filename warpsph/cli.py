@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import logging
+import logging.handlers
 import os
 import sys
 from pathlib import Path
@@ -94,9 +95,6 @@ def _setup_logging(quiet: bool) -> None:
 
 def cmd_run(args) -> int:
     from .config import CaseError, load_case
-    from .io.run import OutputError, RunWriter
-    from .progress import Progress
-    from .simulation import Simulation, SimulationError
 
     overrides = list(args.set)
     if args.dx is not None:
@@ -119,6 +117,20 @@ def cmd_run(args) -> int:
         print("warpsph: error: --png and --no-vtk: the PNG images are rendered from the VTK frames; drop one of them",
               file=sys.stderr)
         return EXIT_USAGE
+    early = logging.handlers.BufferingHandler(10_000)  # what is said before run.log exists goes into it once it does
+    logging.getLogger("warpsph").addHandler(early)
+    try:
+        return _run(args, case, early)
+    finally:
+        logging.getLogger("warpsph").removeHandler(early)
+
+
+def _run(args, case, early) -> int:
+    from .config import CaseError
+    from .io.run import OutputError, RunWriter
+    from .progress import Progress
+    from .simulation import Simulation, SimulationError
+
     if case.output.png and args.no_vtk:  # the case asks for images, this run for no frames (warpsph sweep's points)
         log.warning("output.png: no PNG images with --no-vtk (they are rendered from the VTK frames)")
         case = dataclasses.replace(case, output=dataclasses.replace(case.output, png=False))
@@ -137,6 +149,9 @@ def cmd_run(args) -> int:
         where = f"{case.source}: " if isinstance(e, CaseError) and case.source and not str(e).startswith(case.source) else ""
         print(f"warpsph: error: {where}{e}", file=sys.stderr)  # a case error found while building names the file too
         return EXIT_USAGE
+    except MemoryError:
+        print(f"warpsph: error: dx: not enough memory to set up this case at dx = {case.dx:g} m", file=sys.stderr)
+        return EXIT_USAGE
     writer.device = sim.device
     try:
         writer.start(sim)
@@ -144,6 +159,8 @@ def cmd_run(args) -> int:
         writer.close()
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE
+    writer.replay(early.buffer)
+    logging.getLogger("warpsph").removeHandler(early)
     log.info("warpsph run %s: %d fluid + %d wall particles, dx = %g m, h = %g m, device %s, out %s",
              case.name, sim.state.fluid_count, sim.state.wall_count, case.dx, case.h, sim.device, out)
     progress = Progress(case.t_end, quiet=args.quiet, every_s=case.output.progress_every)
@@ -152,6 +169,12 @@ def cmd_run(args) -> int:
     except SimulationError as e:
         progress.close()
         log.error("warpsph: simulation failed: %s", e)
+        writer.close()
+        return EXIT_FAILED
+    except MemoryError:
+        progress.close()
+        log.error("warpsph: simulation failed: out of memory at t = %.6g s (step %d), %d particles", sim.t, sim.steps,
+                  sim.state.particle_count)
         writer.close()
         return EXIT_FAILED
     except KeyboardInterrupt:  # recorded in run.log too; the outputs and checkpoints written so far stay

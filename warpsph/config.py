@@ -373,6 +373,9 @@ def _finite_vec(path: str, v: tuple[float, ...]) -> None:
 VISC_STABLE = 0.5
 
 
+MAX_SITES = 5e7  # lattice sites a case may ask for: a mistyped dx is refused before any array is allocated
+
+
 def validate(case: Case) -> Case:
     """Range- and consistency-check a case; raise CaseError naming the first bad key."""
     d = case.domain
@@ -384,6 +387,10 @@ def validate(case: Case) -> Case:
     _positive("dx", case.dx)
     if case.dx >= min(size):
         _fail("dx", f"must be smaller than the domain ({min(size):g} m), got {case.dx:g}")
+    sites = (size[0] / case.dx) * (size[1] / case.dx)
+    if not sites <= MAX_SITES:
+        _fail("dx", f"{case.dx:g} m gives {sites:.3g} lattice sites in the {size[0]:g} x {size[1]:g} m box, above {MAX_SITES:.0e}: "
+                    "more than one device holds (the largest run measured had 4e6 particles, benchmarks/RESULTS.md)")
     _positive("t_end", case.t_end)
     if not 0.0 <= case.jitter <= 0.25:
         _fail("jitter", f"must lie in [0, 0.25] (a fraction of dx), got {case.jitter:g}")

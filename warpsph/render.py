@@ -118,6 +118,8 @@ def render_run(run_dir: Path, field: str | None = None, frames: str = "all", eve
 
     run_dir = Path(run_dir)
     pvd = run_dir / "run.pvd"
+    if not run_dir.is_dir():
+        raise RenderError(f"{run_dir}: no such run folder")
     if not pvd.is_file():
         raise RenderError(f"{run_dir}: no run.pvd (was the run made with --no-vtk?)")
     try:

@@ -223,6 +223,12 @@ class RunWriter:
             self._restore(sim)
         atomic_write_text(self.out / "resolved.toml", resolved_toml(self.case, self.device))
 
+    def replay(self, records) -> None:
+        """Write log records said before run.log existed (the case's and the set-up's warnings) into it."""
+        if self._handler is not None:
+            for rec in records:
+                self._handler.handle(rec)
+
     def close(self) -> None:
         if self._handler is not None:
             logging.getLogger("warpsph").removeHandler(self._handler)
