@@ -1,5 +1,6 @@
 """Regression tests for the findings of docs/stability.md (each cheap; the studies themselves are longer runs)."""
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -244,3 +245,41 @@ def test_low_ohnesorge_warns_at_the_start(caplog):
     assert not any("Ohnesorge" in r.message for r in caplog.records)
     Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05", "phase.liquid.mu=0.1", "phase.bubble.mu=0.01"]), "cpu")
     assert any("Ohnesorge number mu / sqrt(rho sigma L) is 0.00064" in r.message for r in caplog.records)
+
+
+DAM = """
+name = "dam"
+dx = 0.04
+t_end = 0.8
+gravity = [0.0, -9.81]
+domain = { lower = [-1.0, 2.0], upper = [1.0, 3.0] }
+output = { every = 0.1, vtk = false }
+[[phase]]
+name = "light"
+rho0 = 100.0
+mu = 0.05
+fill = "remaining"
+[[phase]]
+name = "water"
+rho0 = 1000.0
+mu = 0.5
+fill = { box = { lower = [-1.0, 2.0], upper = [-0.4, 2.6] } }
+"""
+
+
+@pytest.mark.parametrize("alpha, warns", [(0.0, True), (0.1, False)])
+def test_phase_volume_drift_warns(tmp_path, caplog, alpha, warns):
+    """A two-fluid dam break in a closed box without the density-invariance term: the water's particles spread apart (its
+    volume sum m / rho +4.0 % at t = 0.7 s, +5.0 % at 0.8 s; docs/stability.md section 12) and the run says so, naming
+    solver.density_relaxation; with alpha = 0.1 the water keeps its volume to 0.4 % and no warning comes."""
+    path = tmp_path / "dam.toml"
+    path.write_text(DAM)
+    sim = Simulation(load_case(path, [f"solver.density_relaxation={alpha}"]), "cpu")
+    with caplog.at_level(logging.WARNING, logger="warpsph"):
+        sim.run()
+    said = [r.message for r in caplog.records if "of its rest volume" in r.message]
+    assert bool(said) == warns, said
+    if warns:
+        assert "phase water" in said[0] and "solver.density_relaxation" in said[0]
+    change = sim.phase_volume_change()[1]
+    assert (change > 0.03) == warns, change

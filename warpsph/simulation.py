@@ -37,6 +37,11 @@ VOID_WARN = 0.65  # smallest fluid number density / the lattice's below which a 
 OHNESORGE_WARN = 3e-3
 COMPRESSIVE_SHARE_WARN = 0.5  # rms div u / rms |grad u| (metrics.compressive) above which, with the next, a run warns
 COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change per step that the compression must exceed
+# a phase's volume sum m / rho (rho = m Theta at the particles, seed Eq. 26) this far from its rest volume sum m / rho0: the
+# particles of that phase have spread apart or crowded together and the projection does not restore their spacing. Measured
+# (docs/stability.md section 12): a two-fluid dam break at dx = 0.04 +9.2 % at t = 1 s without the density-invariance term,
+# +2.2 % with alpha = 0.03; Hysing TC1's bubble at 1/40 +2.1 % in free rise, +6.5 % pressed against a wall (section 11).
+VOLUME_WARN = 0.03
 
 
 def land_step(dt: float, remaining: float) -> float:
@@ -86,6 +91,7 @@ class Simulation:
         self.device = resolve_device(device)
         arrays, nf = build_particles(case)
         self.host_mass = arrays["m"].copy()
+        self.host_phase = arrays["phase"][:nf].copy()  # particles never change phase
         self.state: ParticleState = make_state(arrays, nf, self.device)
         self.params = self._params(arrays)
         dev = self.device
@@ -169,6 +175,7 @@ class Simulation:
         self.last_report: StepReport | None = None
         self._order_warned = float("inf")
         self._compressive_warned = 0.0
+        self._volume_warned = [0.0] * len(case.phases)
         self.last_compressive: tuple | None = None  # ((steps, t), metrics.compressive's result) of its last call
         self._void_warned = 1.0
         self.u_max = float(np.sqrt((arrays["v"][:nf] ** 2).sum(axis=1).max()))  # the first step's CFL sees the initial field
@@ -427,6 +434,32 @@ class Simulation:
                         c["div_strain"])
         return c
 
+    def phase_volume_change(self) -> list[float]:
+        """Per phase, sum m / rho over its particles (rho = m Theta where they are now) over sum m / rho0, minus 1. Reads
+        rho as the last density update left it: call after an output (frame_fields) or a refresh_diagnostics."""
+        nf = self.state.fluid_count
+        vol = self.host_mass[:nf] / self.state.rho.numpy()[:nf].astype(np.float64)
+        out = []
+        for k, ph in enumerate(self.case.phases):
+            sel = self.host_phase == k
+            out.append(float(vol[sel].sum() / (self.host_mass[:nf][sel].sum() / ph.rho0) - 1.0) if sel.any() else 0.0)
+        return out
+
+    def check_volume(self) -> list[float]:
+        """At each output (after check_compressive, whose refresh the density is from): warns when a phase's volume has
+        changed by more than VOLUME_WARN, and again each time the change doubles."""
+        change = self.phase_volume_change()
+        for k, c in enumerate(change):
+            if abs(c) > max(VOLUME_WARN, 2.0 * self._volume_warned[k]):
+                self._volume_warned[k] = abs(c)
+                hint = ("raise solver.density_relaxation (the density-invariance term, now "
+                        f"{self.case.solver.density_relaxation:g})")
+                log.warning("t = %.4g s (step %d): phase %s takes %+.1f %% of its rest volume (sum m / rho at its particles' number "
+                            "density): its particles have %s and the projection is not restoring their spacing; %s; "
+                            "docs/stability.md section 12", self.t, self.steps, self.case.phases[k].name, 100.0 * c,
+                            "spread apart" if c > 0 else "crowded together", hint)
+        return change
+
     def check_voids(self, q: float | None = None) -> float:
         """Smallest fluid number density over the lattice's, Theta_a * cell (1 on the start lattice); warns below
         VOID_WARN (then each time it falls another 0.1) and stops the run below solver.void_stop.
@@ -483,6 +516,7 @@ class Simulation:
             if writer is not None:
                 writer.output(self)
             self.check_compressive()
+            self.check_volume()
         wall = time.perf_counter() - t0
         self._run_t0 = None
         return RunSummary(self.steps, self.t, wall, self.state.particle_count, self.state.fluid_count, self.device,
