@@ -144,18 +144,12 @@ def test_resume_is_bit_exact_with_extra_solves(sets):
     """The compatible divergence's psi solves and the position form's own solve keep hierarchies and warm starts of their
     own: a checkpoint starts them afresh in the uninterrupted run as a resume does, so the two agree bit for bit (before
     Simulation.reset_solvers they differed by 1e-7 in v with the compatible divergence)."""
-    from warpsph.config import load_case
-    from warpsph.simulation import Simulation
+    from helpers import resumed_and_uninterrupted
 
-    case = load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets])
-    a = Simulation(case, "cpu")
-    a.advance_to(0.05)
-    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.reset_solvers()  # as RunWriter.checkpoint does
-    a.advance_to(0.1)
-    b = Simulation(case, "cpu")
-    b.restore_checkpoint(ck)
-    b.advance_to(0.1)
+    from warpsph.config import load_case
+
+    a, b, _ = resumed_and_uninterrupted(load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets]),
+                                        0.05, 0.1)
     fa, fb = a.fields(), b.fields()
     for k in ("x", "v", "p"):
         assert np.array_equal(fa[k], fb[k]), k

@@ -95,16 +95,10 @@ def test_compensated_updates_keep_the_rows_even(lower_x):
 
 def test_compensated_resume_is_bit_exact():
     """A checkpoint carries the low parts: stopping and restoring gives the uninterrupted run's state bit for bit."""
-    case = load_case(CASE, ["dx=5e-5", "solver.compensated=true"])
-    a = Simulation(case, "cpu")
-    a.advance_to(0.01)
-    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.reset_solvers()  # as RunWriter does at a checkpoint: the resumed run starts with fresh hierarchies too
+    from helpers import resumed_and_uninterrupted
+
+    a, b, ck = resumed_and_uninterrupted(load_case(CASE, ["dx=5e-5", "solver.compensated=true"]), 0.01, 0.02)
     assert np.any(ck["v_lo"] != 0.0) and np.any(ck["x_lo"] != 0.0)
-    a.advance_to(0.02)
-    b = Simulation(case, "cpu")
-    b.restore_checkpoint(ck)
-    b.advance_to(0.02)
     fa, fb = a.fields(), b.fields()
     for k in ("x", "v", "p"):
         assert np.array_equal(fa[k], fb[k]), k
