@@ -76,7 +76,8 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
     win_w = int(dom_px / 0.8) + 20
     p = pv.Plotter(off_screen=True, window_size=(win_w, hgt))
     pts_px = max(2.0, 0.8 * hgt / ((hi[1] - lo[1]) / dx + 8))
-    cmap = "coolwarm" if field == "phase" else "viridis"
+    # two phases: blue and red; more: a qualitative map, since coolwarm's middle is near white on the white background
+    cmap = ("coolwarm" if nphase <= 2 else "tab10") if field == "phase" else "viridis"
     kw = dict(scalars=scalars[tag == 0], cmap=cmap, point_size=pts_px, render_points_as_spheres=False,
               scalar_bar_args={"title": title, "color": "black", "vertical": True, "position_x": (dom_px + 15) / win_w,
                                 "position_y": 0.25, "height": 0.5, "width": min(0.08, 40 / win_w)})
@@ -93,7 +94,7 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
             if len(ln) >= 2:
                 pts = np.column_stack([ln, np.full(len(ln), 0.01)])
                 p.add_mesh(pv.lines_from_points(pts), color="black", line_width=2)
-    p.add_text(f"t = {t:.3f} s", position="upper_left", color="black", font_size=12)
+    p.add_text(f"t = {t:.3f} s", position=(8, hgt - 30), color="black", font_size=12)  # pixels; "upper_left" clipped its top
     p.view_xy()
     p.camera.parallel_projection = True
     cy = 0.5 * (lo[1] + hi[1])
