@@ -152,3 +152,17 @@ def test_logged_wall_of_a_resumed_point(tmp_path):
     assert _logged_wall(tmp_path) == 31.5
     (tmp_path / "run.log").write_text("2026-12-21 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n")
     assert _logged_wall(tmp_path) == 12.5
+
+
+def test_cuda_points_spread_over_the_gpus(monkeypatch):
+    """On a host with several GPUs the points of a CUDA sweep go to cuda:0, cuda:1, ... in turn (before, all to cuda:0);
+    a named device or one GPU is used as given."""
+    import warp as wp
+
+    from warpsph.sweep import point_device
+
+    monkeypatch.setattr(wp, "get_cuda_device_count", lambda: 3)
+    assert [point_device("cuda", i) for i in range(4)] == ["cuda:0", "cuda:1", "cuda:2", "cuda:0"]
+    assert point_device("cuda:1", 2) == "cuda:1" and point_device("cpu", 5) == "cpu"
+    monkeypatch.setattr(wp, "get_cuda_device_count", lambda: 1)
+    assert point_device("cuda", 3) == "cuda"
