@@ -277,9 +277,9 @@ def test_phase_volume_drift_warns(tmp_path, caplog, alpha, warns):
     sim = Simulation(load_case(path, [f"solver.density_relaxation={alpha}"]), "cpu")
     with caplog.at_level(logging.WARNING, logger="warpsph"):
         sim.run()
-    said = [r.message for r in caplog.records if "of its rest volume" in r.message]
+    said = [r.message for r in caplog.records if "its rest volume" in r.message]
     assert bool(said) == warns, said
     if warns:
-        assert "phase water" in said[0] and "solver.density_relaxation" in said[0]
+        assert "phase water" in said[0] and "above its rest volume" in said[0] and "solver.density_relaxation" in said[0]
     change = sim.phase_volume_change()[1]
     assert (change > 0.03) == warns, change

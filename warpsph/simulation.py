@@ -40,7 +40,8 @@ COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change pe
 # a phase's volume sum m / rho (rho = m Theta at the particles, seed Eq. 26) this far from its rest volume sum m / rho0: the
 # particles of that phase have spread apart or crowded together and the projection does not restore their spacing. Measured
 # (docs/stability.md section 12): a two-fluid dam break at dx = 0.04 +9.2 % at t = 1 s without the density-invariance term,
-# +2.2 % with alpha = 0.03; Hysing TC1's bubble at 1/40 +2.1 % in free rise, +6.5 % pressed against a wall (section 11).
+# +2.2 % with alpha = 0.03; the shipped cases at most 1.3 % (Hysing TC1's bubble at dx = 0.04); a TC1-like bubble pressed
+# against a wall +4.6 % at t = 3 s (section 11).
 VOLUME_WARN = 0.03
 
 
@@ -454,10 +455,10 @@ class Simulation:
                 self._volume_warned[k] = abs(c)
                 hint = ("raise solver.density_relaxation (the density-invariance term, now "
                         f"{self.case.solver.density_relaxation:g})")
-                log.warning("t = %.4g s (step %d): phase %s takes %+.1f %% of its rest volume (sum m / rho at its particles' number "
-                            "density): its particles have %s and the projection is not restoring their spacing; %s; "
-                            "docs/stability.md section 12", self.t, self.steps, self.case.phases[k].name, 100.0 * c,
-                            "spread apart" if c > 0 else "crowded together", hint)
+                log.warning("t = %.4g s (step %d): the volume of phase %s (sum m / rho at its particles' number density) is "
+                            "%.1f %% %s its rest volume: its particles have %s and the projection is not restoring their "
+                            "spacing; %s; docs/stability.md section 12", self.t, self.steps, self.case.phases[k].name,
+                            100.0 * abs(c), "above" if c > 0 else "below", "spread apart" if c > 0 else "crowded together", hint)
         return change
 
     def check_voids(self, q: float | None = None) -> float:
