@@ -189,3 +189,4 @@ def test_resume_with_a_new_output_interval(tmp_path):
     assert _times(out) == [0.0, 0.01, 0.02, 0.03, 0.04, 0.06, 0.08, 0.1]
     text = (out / "run.log").read_text()
     assert "with the pieces before the resume" in text  # the done line's total, which warpsph sweep reads
+    assert text.count("resumed from") == 1  # the set-up warnings' replay into run.log repeats nothing

@@ -14,6 +14,7 @@ import os
 import platform
 from datetime import datetime, timezone
 import subprocess
+import time
 import zipfile
 import tomllib
 from pathlib import Path
@@ -216,6 +217,7 @@ class RunWriter:
         if self.vtk:
             (self.out / "frames").mkdir(exist_ok=True)
         if self._log_file:
+            self._handler_since = time.time()  # records from here on reach run.log directly (replay skips them)
             self._handler = logging.FileHandler(self.out / "run.log", mode="a" if self.resume else "w")
             self._handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
             logging.getLogger("warpsph").addHandler(self._handler)
@@ -227,7 +229,8 @@ class RunWriter:
         """Write log records said before run.log existed (the case's and the set-up's warnings) into it."""
         if self._handler is not None:
             for rec in records:
-                self._handler.handle(rec)
+                if rec.created < self._handler_since:
+                    self._handler.handle(rec)
 
     def close(self) -> None:
         if self._handler is not None:
