@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsph.config import load_case  # noqa: E402
-from warpsph.simulation import Simulation  # noqa: E402
+from warpsph.io.run import resumed_and_uninterrupted  # noqa: E402
 
 OPTIONS = {"default": [], "compatible": ['solver.divergence="compatible"'],
            "position": ['solver.density_relaxation_form="position"', "solver.density_relaxation=0.05"]}
@@ -36,18 +36,8 @@ def main() -> int:
     for device in args.devices.split(","):
         for name, sets in OPTIONS.items():
             case = load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets])
-            a = Simulation(case, device)
-            a.advance_to(0.05)
-            ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}
-            a.reset_solvers()  # as RunWriter.checkpoint does
-            a.advance_to(0.1)
-            b = Simulation(case, device)
-            b.restore_checkpoint(ck)
-            b.advance_to(0.1)
-            c = Simulation(case, device)
-            c.advance_to(0.05)
-            c.reset_solvers()
-            c.advance_to(0.1)
+            a, b, _ = resumed_and_uninterrupted(case, 0.05, 0.1, device)
+            c = resumed_and_uninterrupted(case, 0.05, 0.1, device)[0]  # the uninterrupted run again
             print(f"{device:7s} {name:10s} resumed vs uninterrupted: {diff(a, b)}   two uninterrupted runs: {diff(a, c)}", flush=True)
     return 0
 

@@ -37,18 +37,3 @@ def couette_case(dx=0.05, **over):
     d.update(over)
     return case_from_dict(d)
 
-
-def resumed_and_uninterrupted(case, t_checkpoint, t_end, device="cpu"):
-    """(a, b, ck): a runs to t_end and starts its solvers afresh at t_checkpoint, as RunWriter.checkpoint does; b restores
-    a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end."""
-    from warpsph.simulation import Simulation
-
-    a = Simulation(case, device)
-    a.advance_to(t_checkpoint)
-    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.reset_solvers()
-    a.advance_to(t_end)
-    b = Simulation(case, device)
-    b.restore_checkpoint(ck)
-    b.advance_to(t_end)
-    return a, b, ck

@@ -144,9 +144,8 @@ def test_resume_is_bit_exact_with_extra_solves(sets):
     """The compatible divergence's psi solves and the position form's own solve keep hierarchies and warm starts of their
     own: a checkpoint starts them afresh in the uninterrupted run as a resume does, so the two agree bit for bit (before
     Simulation.reset_solvers they differed by 1e-7 in v with the compatible divergence)."""
-    from helpers import resumed_and_uninterrupted
-
     from warpsph.config import load_case
+    from warpsph.io.run import resumed_and_uninterrupted
 
     a, b, _ = resumed_and_uninterrupted(load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets]),
                                         0.05, 0.1)

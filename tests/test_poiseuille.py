@@ -95,7 +95,7 @@ def test_compensated_updates_keep_the_rows_even(lower_x):
 
 def test_compensated_resume_is_bit_exact():
     """A checkpoint carries the low parts: stopping and restoring gives the uninterrupted run's state bit for bit."""
-    from helpers import resumed_and_uninterrupted
+    from warpsph.io.run import resumed_and_uninterrupted
 
     a, b, ck = resumed_and_uninterrupted(load_case(CASE, ["dx=5e-5", "solver.compensated=true"]), 0.01, 0.02)
     assert np.any(ck["v_lo"] != 0.0) and np.any(ck["x_lo"] != 0.0)

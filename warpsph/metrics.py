@@ -199,7 +199,7 @@ def compressive(sim, f=None) -> dict[str, float]:
     across, 0.07 for Hysing TC1 at 1/40, 0.02 for a lid-driven cavity). Near 1 the projection is not holding the flow
     incompressible: layers of fluid moving up and down as wholes, as in the stably stratified layers of
     docs/stability.md section 10. Simulation.check_compressive warns on it. (The neighbours and the number density are at
-    the current positions: evaluate's frame_fields recomputed them, and a call without f does it here.)"""
+    the current positions: the frame_fields f were made after a refresh, and a call without f refreshes here.)"""
     if f is None:
         sim.refresh_diagnostics()
     s, nf, nl = sim.state, sim.state.fluid_count, sim.neighbors
@@ -276,8 +276,9 @@ REGISTRY = {
 }
 
 
-def evaluate(sim, names) -> dict[str, float]:
-    f = sim.frame_fields()
+def evaluate(sim, names, f: dict | None = None) -> dict[str, float]:
+    """The metrics named, from the frame fields f of this output (Simulation.frame_fields; made here when None)."""
+    f = sim.frame_fields() if f is None else f
     out: dict[str, float] = {}
     for name in names:
         fn = REGISTRY.get(name)

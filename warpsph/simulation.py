@@ -93,6 +93,8 @@ class Simulation:
         arrays, nf = build_particles(case)
         self.host_mass = arrays["m"].copy()
         self.host_phase = arrays["phase"][:nf].copy()  # particles never change phase
+        # each phase's volume at its rest density, sum m / rho0 [m^2] (phase_volume_change)
+        self.rest_volume = np.bincount(self.host_phase, self.host_mass[:nf], len(case.phases)) / [ph.rho0 for ph in case.phases]
         self.state: ParticleState = make_state(arrays, nf, self.device)
         self.params = self._params(arrays)
         dev = self.device
@@ -418,7 +420,7 @@ class Simulation:
                         "step may collapse: %s; docs/stability.md section 1", self.t, self.steps, q, hint)
         return q
 
-    def check_compressive(self) -> dict[str, float]:
+    def check_compressive(self, f: dict | None = None) -> dict[str, float]:
         """At each output: warns (once, then each time it grows tenfold) when the velocity is mostly compression
         (metrics.compressive: div_share above COMPRESSIVE_SHARE_WARN) and that compression changes particle volumes by more
         than COMPRESSIVE_STRAIN_WARN per step. An incompressible flow keeps div_share at a few hundredths; a fluid at rest
@@ -426,7 +428,7 @@ class Simulation:
         dx = 0.025). Stably stratified layers at low viscosity grow such a mode until voids open (docs/stability.md section 10):
         with outputs every 0.05 s the warning comes at t = 0.4 s there, the void stop at t = 1.4 s."""
         memo = self.last_compressive  # the "compressive" metric of this output, when the case lists it
-        c = memo[1] if memo is not None and memo[0] == (self.steps, self.t) else metrics_mod.compressive(self)
+        c = memo[1] if memo is not None and memo[0] == (self.steps, self.t) else metrics_mod.compressive(self, f)
         if c["div_share"] > COMPRESSIVE_SHARE_WARN and c["div_strain"] > max(COMPRESSIVE_STRAIN_WARN, 10.0 * self._compressive_warned):
             self._compressive_warned = c["div_strain"]
             log.warning("t = %.4g s (step %d): the velocity is mostly compression (rms div u = %.2f of rms |grad u|, changing "
@@ -439,12 +441,8 @@ class Simulation:
         """Per phase, sum m / rho over its particles (rho = m Theta where they are now) over sum m / rho0, minus 1. Reads
         rho as the last density update left it: call after an output (frame_fields) or a refresh_diagnostics."""
         nf = self.state.fluid_count
-        vol = self.host_mass[:nf] / self.state.rho.numpy()[:nf].astype(np.float64)
-        out = []
-        for k, ph in enumerate(self.case.phases):
-            sel = self.host_phase == k
-            out.append(float(vol[sel].sum() / (self.host_mass[:nf][sel].sum() / ph.rho0) - 1.0) if sel.any() else 0.0)
-        return out
+        vol = np.bincount(self.host_phase, self.host_mass[:nf] / self.state.rho.numpy()[:nf], len(self.case.phases))
+        return [float(v / r - 1.0) if r > 0 else 0.0 for v, r in zip(vol, self.rest_volume)]
 
     def check_volume(self) -> list[float]:
         """At each output (after check_compressive, whose refresh the density is from): warns when a phase's volume has
@@ -498,8 +496,9 @@ class Simulation:
                     self.steps, where, hint)
         return q
 
-    def metrics(self) -> dict[str, float]:
-        return metrics_mod.evaluate(self, self.case.metrics)
+    def metrics(self, f: dict | None = None) -> dict[str, float]:
+        """The case's metrics; f: this output's frame_fields, when the caller has them (else they are made here)."""
+        return metrics_mod.evaluate(self, self.case.metrics, f)
 
     def run(self, writer=None, progress=None) -> RunSummary:
         """Advance to t_end, writing an output at every output time."""
@@ -514,9 +513,8 @@ class Simulation:
             if target <= self.t:
                 continue
             self.advance_to(target, on_step=progress)  # checks clustering and voids every step
-            if writer is not None:
-                writer.output(self)
-            self.check_compressive()
+            f = writer.output(self) if writer is not None else None
+            self.check_compressive(f)
             self.check_volume()
         wall = time.perf_counter() - t0
         self._run_t0 = None

@@ -58,9 +58,9 @@ def _split_values(text: str) -> list[str]:
     return parts + [cur]
 
 
-def parse_grid(items: list[str], flag: str = "--grid") -> list[tuple[str, list]]:
-    """KEY=v1,v2,... items as (key, values); a key given twice, a value given twice (both would run one folder twice)
-    or an unreadable item is a SweepError naming it."""
+def parse_grid(items: list[str], flag: str = "--grid", taken: tuple[str, ...] = ()) -> list[tuple[str, list]]:
+    """KEY=v1,v2,... items as (key, values); a key given twice (or one of ``taken``, the --set keys), a value given twice
+    (both would run one folder twice) or an unreadable item is a SweepError naming it."""
     grid = []
     for item in items:
         if "=" not in item:
@@ -73,8 +73,10 @@ def parse_grid(items: list[str], flag: str = "--grid") -> list[tuple[str, list]]
             raise SweepError(f"{flag} {item}: {str(e).split(': ', 1)[-1]}") from None  # the reason, without parse_override's "--set K"
         if not values:
             raise SweepError(f"{flag} {item}: no values")
+        if key in taken:
+            raise SweepError(f"--set and --grid both give {key}")
         if key in [k for k, _ in grid]:
-            raise SweepError(f"{flag} {item}: the key {key} is given twice (in --set or --grid)")
+            raise SweepError(f"{flag} {item}: the key {key} is given twice")
         names = [point_name({key: v}) for v in values]
         if len(set(names)) < len(names):
             raise SweepError(f"{flag} {item}: a value is given twice")
@@ -200,10 +202,7 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
     for (key, values), item in zip(fixed, fixed_items):
         if len(values) > 1:
             raise SweepError(f"--set {item}: one value expected (a list is written [a, b]; several values are a --grid)")
-    grid = fixed + [(k, v) for k, v in parse_grid(grid_items)]
-    both = sorted({k for k, _ in fixed} & {k for k, _ in grid[len(fixed):]})
-    if both:
-        raise SweepError(f"--set and --grid both give {both[0]}")
+    grid = fixed + parse_grid(grid_items, taken=tuple(k for k, _ in fixed))
     keys = [k for k, _ in grid]
     points = [dict(zip(keys, combo)) for combo in itertools.product(*[v for _, v in grid])]
     # validate every point before anything runs

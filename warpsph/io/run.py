@@ -239,15 +239,18 @@ class RunWriter:
             self._handler = None
 
     # ------------------------------------------------------------------------------------------------
-    def output(self, sim) -> None:
+    def output(self, sim) -> dict:
+        """One output: a metrics row, a frame (with VTK on), a checkpoint when due. Returns the frame fields (made once,
+        at the current positions) for the checks that follow it."""
+        f = sim.frame_fields()
         row = {"t": sim.t, "step": sim.steps}
-        row.update(sim.metrics())
+        row.update(sim.metrics(f))
         self.rows.append(row)
         self._write_metrics()
         if self.vtk:
             k = len(self.frames)
             name = f"frames/frame_{k:05d}.vtp"
-            write_frame(self.out / name, sim.frame_fields())
+            write_frame(self.out / name, f)
             self.frames.append((sim.t, name))
             write_pvd(self.out / "run.pvd", self.frames)
         every = self.case.output.checkpoint_every
@@ -255,6 +258,7 @@ class RunWriter:
             self.checkpoint(sim)
         log.info("output t = %.6g s (step %d): %s", sim.t, sim.steps,
                  ", ".join(f"{k} = {v:.6g}" for k, v in row.items() if k not in ("t", "step")))
+        return f
 
     def _write_metrics(self) -> None:
         keys: list[str] = []
@@ -337,6 +341,23 @@ def _num(v: str):
         return float(v)
     except ValueError:
         return v
+
+
+def resumed_and_uninterrupted(case: Case, t_checkpoint: float, t_end: float, device: str = "cpu"):
+    """(a, b, ck), for checking that a resume repeats a run: a runs to t_end and starts its solvers afresh at t_checkpoint,
+    as RunWriter.checkpoint does; b restores a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end.
+    Used by the resume tests and benchmarks/cuda_resume_check.py."""
+    from ..simulation import Simulation
+
+    a = Simulation(case, device=device)
+    a.advance_to(t_checkpoint)
+    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
+    a.reset_solvers()
+    a.advance_to(t_end)
+    b = Simulation(case, device=device)
+    b.restore_checkpoint(ck)
+    b.advance_to(t_end)
+    return a, b, ck
 
 
 def run_member(case: Case, out: Path, device: str, member: int = 0, eps: float = 1e-5) -> str:
