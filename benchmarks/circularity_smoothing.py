@@ -1,14 +1,22 @@
 """Hysing TC1's c_min read with the contour smoothed wider than the bubble metric's 2h, on the same run.
 
-The circularity's own error on shapes of known circularity (benchmarks/circularity_bias.py) has a part from the
-particles' roughness that the metric's smoothing at 2h leaves at 0.15-0.2 % at every dx, and a part from rounding the
-shape, O((s kappa)^2) for smoothing s. This runs a TC1 member (benchmarks/tc1_ensemble.py's run_member: member 0 is the
-case as it is) with the bubble metric extended by columns circularity_3h and circularity_4h (the same measurement with the
+The circularity's own error has a part from the particles' roughness and a part from rounding the shape, O((s kappa)^2)
+for smoothing s. On shapes cut out of particle arrangements (benchmarks/circularity_bias.py) the first is 0.15-0.2 % at 2h
+at every dx; on the runs' own interfaces (--sweep below) it is below 0.005 points from 1.5h on at 1/160, and the second is
+all there is (docs/validation.md section 2.20). This runs a TC1 member (benchmarks/tc1_ensemble.py's run_member: member 0
+is the case as it is) with the bubble metric extended by columns circularity_3h and circularity_4h (the same measurement with the
 kernel at 3h and 4h; the metric's own column is unchanged, so metrics.csv's other columns equal a plain run's), to t_end
-(default 2.1 s, past TP2D's c_min time 1.9041 s), and prints c_min and its error against TP2D from each column.
+(default 2.1 s, past TP2D's c_min time 1.9041 s), and prints c_min and its error against TP2D from each column, and from
+the circularity extrapolated to zero smoothing (``zero_smoothing``: c(s) = c0 + a s^2 through the 2h and 4h readings,
+with its miss of the 3h reading as the check that the smoothing's effect is the rounding alone).
 
     python benchmarks/circularity_smoothing.py --dx 1/80 --out DIR [--t-end 2.1] [--device cpu] [--member K] [--set KEY=VALUE ...]
     python benchmarks/circularity_smoothing.py --score DIR [DIR ...]
+    python benchmarks/circularity_smoothing.py --sweep DX=FRAME [DX=FRAME ...]
+
+--sweep reads one frame (a run's final.npz or checkpoint; DX a number or fraction; h = dx as in the Hysing cases) at
+smoothing 1h ... 6h and prints each reading's error against MooNMD's circularity series at the frame's time: where the
+readings follow c0 + a s^2 the smoothing only rounds the shape; where they fall below it (small s) the roughness shows.
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ from warpsph.plot import read_metrics  # noqa: E402
 from warpsph.reference import HYSING_TC1, bubble_summary  # noqa: E402
 
 FACTORS = (3.0, 4.0)
+SWEEP = (1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0)
 
 
 def bubble_with_wider_contours(sim, f) -> dict[str, float]:
@@ -36,21 +45,56 @@ def bubble_with_wider_contours(sim, f) -> dict[str, float]:
     return out
 
 
+def zero_smoothing(c2h, c3h, c4h):
+    """The circularity extrapolated to zero smoothing, c(s) = c0 + a s^2 fitted to the 2h and 4h readings, and how far
+    the fit misses the 3h reading (the check that rounding, not roughness, is what the smoothing adds)."""
+    a = (c4h - c2h) / 12.0
+    return c2h - 4.0 * a, c3h - (c2h + 5.0 * a)
+
+
 def score(runs: list[str]) -> None:
     ref = HYSING_TC1["c_min"]
     for run in runs:
         m = read_metrics(Path(run))
+        c0, miss = zero_smoothing(m["circularity"], m["circularity_3h"], m["circularity_4h"])
+        late = m["t"] >= min(0.5, m["t"][-1])
+        cols = {col: m[col] for col in ("circularity", *(f"circularity_{f:g}h" for f in FACTORS))}
+        cols["s->0"] = c0
         cells = []
-        for col in ("circularity", *(f"circularity_{f:g}h" for f in FACTORS)):
-            summary = bubble_summary(m["t"], m["y_c"], m["v_c"], m[col])
+        for col, circ in cols.items():
+            summary = bubble_summary(m["t"], m["y_c"], m["v_c"], circ)
             t, c = summary["t_c_min"], summary["c_min"]
             cells.append(f"{col} c_min {c:.5f} at {t:.3f} s ({100 * (c / ref - 1):+.3f} %)")
-        print(f"{run}: " + "; ".join(cells), flush=True)
+        print(f"{run}: " + "; ".join(cells) + f"; s->0 fit misses 3h by at most {100 * abs(miss[late]).max():.3f} points "
+              "(t >= 0.5 s, or the last output)", flush=True)
+
+
+def sweep(specs: list[str]) -> None:
+    import numpy as np
+    from fractions import Fraction
+
+    from warpsph.reference import hysing_series
+
+    ref = hysing_series(1)
+    for spec in specs:
+        dx_text, path = spec.split("=", 1)
+        dx = float(Fraction(dx_text))
+        f = np.load(path)
+        fluid = f["tag"] == 0
+        x, rho, phase = f["x"][fluid].astype(np.float64), f["rho"][fluid], f["phase"][fluid]
+        light = phase == phase[np.argmin(rho)]
+        t = float(f["t"])
+        c_ref = float(np.interp(t, ref["t"], ref["circularity"]))
+        heavy = (~light).astype(np.float32)
+        errors = [metrics.circularity_of(metrics.colour_contour(x, heavy, dx, fac * dx, select=light)) / c_ref - 1
+                  for fac in SWEEP]
+        cells = [f"{fac:g}h {100 * e:+.3f}" for fac, e in zip(SWEEP, errors)]
+        print(f"{path} (dx = {dx_text}, t = {t:g} s, MooNMD {c_ref:.5f}), error %: " + ", ".join(cells), flush=True)
 
 
 def main() -> int:
-    if len(sys.argv) > 1 and sys.argv[1] == "--score":
-        score(sys.argv[2:])
+    if len(sys.argv) > 1 and sys.argv[1] in ("--score", "--sweep"):
+        (score if sys.argv[1] == "--score" else sweep)(sys.argv[2:])
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default=str(ROOT / "cases/bubble_hysing_tc1.toml"))

@@ -87,6 +87,7 @@ def test_unknown_key_named(bad, key):
     ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
     ({"surface_tension": {"sigma": 1.0, "force": "average"}}, "surface_tension.force"),
     ({"surface_tension": {"sigma": 1.0, "curvature": "level-set"}}, "surface_tension.curvature"),
+    ({"surface_tension": {"sigma": 1.0, "fringe": "keep"}}, "surface_tension.fringe"),
     ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),
     # refused since 2026-12-21 (session 24): each did nothing, or something other than asked, without a word
     ({"solver": {"seed": 3}}, "solver.seed"),

@@ -136,6 +136,10 @@ class SurfaceTension:
     eps_normal: float = 0.01  # reliable-normal filter |n| > eps / h (seed Eq. 30)
     force: str = "auto"  # "balanced" (pair density as in grad p / rho), "mean" (1/rho_mean), "seed" (Eq. 31, 1/rho_a), or "auto" (CSF_AUTO)
     curvature: str = "particle"  # "particle" (Eq. 29 at the particle) or "interface" (carried to C~ = 1/2 along the normal)
+    # particles whose normal fails Eq. 30 (the interface's fringe): "drop" (no force there, Morris 2000; it costs the
+    # force the fringe's share of the colour gradient, 0.34 % at eps 0.01 and 4.2 % at 0.08, at every dx) or "extend"
+    # (the force there too, with the reliable neighbours' mean curvature; Eq. 30 then filters the curvature's inputs only)
+    fringe: str = "drop"
 
 
 @dataclass(frozen=True)
@@ -511,6 +515,8 @@ def validate(case: Case) -> Case:
             _fail("surface_tension.force", f'must be "balanced", "mean", "seed" or "auto", got {case.surface_tension.force!r}')
         if case.surface_tension.curvature not in ("particle", "interface"):
             _fail("surface_tension.curvature", f'must be "particle" or "interface", got {case.surface_tension.curvature!r}')
+        if case.surface_tension.fringe not in ("drop", "extend"):
+            _fail("surface_tension.fringe", f'must be "drop" or "extend", got {case.surface_tension.fringe!r}')
         if len(case.phases) < 2 and case.surface_tension.sigma > 0:
             _fail("surface_tension", "needs at least two phases (an interface)")
         if len(case.phases) > 2 and case.surface_tension.sigma > 0:

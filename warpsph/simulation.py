@@ -161,7 +161,8 @@ class Simulation:
         if len(case.phases) >= 2:
             st = case.surface_tension
             self.interface = Interface(self, sigma=st.sigma if st else 0.0, eps=st.eps_normal if st else 0.01,
-                                       force=st.force if st else "mean", curvature=st.curvature if st else "particle")
+                                       force=st.force if st else "mean", curvature=st.curvature if st else "particle",
+                                       fringe=st.fringe if st else "drop")
             if st is not None and st.sigma > 0:
                 oh, length = ohnesorge(case)
                 if oh < OHNESORGE_WARN:

@@ -26,6 +26,13 @@
   jump is 10-16 % short and TC1 converges to a bubble 0.5 % low in y_c(3). "balanced" converges on TC1
   (errors within 0.25 % at dx = 1/160) but on TC2 (ratio 1000) puts the force on gas particles and
   overshoots the first v_c maximum by 6 % at 1/80, where "mean" is within 1.8 %.
+* ``fringe``: the particles whose normal fails Eq. 30 (the interface's fringe, where C~ is near 0 or 1) carry a part
+  of the colour gradient, which Morris (2000) gives no force (``"drop"``, the default: curvature 0 there). For the
+  smoothed colour of a straight interface (the quintic kernel's marginal) that part is 0.34 % at eps = 0.01, 4.2 % at
+  0.08 and 0.02 % at 0.001 (``fringe_share``), the same at every dx: the force, and with it the Laplace jump, falls
+  short by it. ``"extend"`` gives a fringe particle with a nonzero normal the mean curvature of its reliable neighbours
+  (Shepard, ``extend_curvature``), so the force covers the whole gradient and Eq. 30 filters only the curvature's
+  inputs, as the seed states its purpose ("reliable normal to participate in calculation of the curvature").
 * ``curvature = "interface"`` carries Eq. 29's curvature to the interface C~ = 1/2 along the normal
   (``compute_curvature``); "particle" (default) is Eq. 29 as printed. It brings the "mean" jump to within
   0-6 % but did not make TC1 converge (docs/validation.md), so it is an option.
@@ -147,6 +154,41 @@ def compute_curvature(
 
 
 @wp.kernel
+def extend_curvature(
+    x: wp.array(dtype=wp.vec2),
+    normal: wp.array(dtype=wp.vec2),
+    unit: wp.array(dtype=wp.vec2),
+    reliable_kappa: wp.array(dtype=float),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    curvature: wp.array(dtype=float),
+):
+    """A fringe particle (a nonzero normal that fails Eq. 30) takes the Shepard mean of its reliable neighbours'
+    curvature; every other particle keeps its own (0 without a normal)."""
+    i = wp.tid()
+    kappa = reliable_kappa[i]
+    ui = unit[i]
+    ni = normal[i]
+    if wp.dot(ui, ui) == 0.0 and wp.dot(ni, ni) > 0.0:
+        num = float(0.0)
+        den = float(0.0)
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if tag[j] == TAG_FLUID:
+                uj = unit[j]
+                if wp.dot(uj, uj) > 0.0:
+                    w = w_quintic(wp.length(pair_vector(x[i], x[j], prm)), prm.h) / theta[j]
+                    num += w * reliable_kappa[j]
+                    den += w
+        if den > 0.0:
+            kappa = num / den
+    curvature[i] = kappa
+
+
+@wp.kernel
 def compute_csf_force(
     x: wp.array(dtype=wp.vec2),
     color_s: wp.array(dtype=float),
@@ -185,15 +227,29 @@ def compute_csf_force(
     accel[i] = a
 
 
+def _kernel_marginal(n: int = 2401) -> tuple[np.ndarray, np.ndarray]:
+    """The quintic kernel's one-dimensional marginal m(s) on s = -3 ... 3 (units of h), up to a constant factor: the
+    profile of |grad C~| across a straight interface (continuous limit of Eqs. 25, 27)."""
+    s = np.linspace(-3.0, 3.0, n)
+    v = np.linspace(0.0, 3.0, (n + 1) // 2)
+    q = np.hypot(s[:, None], v[None, :])
+    w = np.where(q < 3, (3 - q) ** 5, 0) - 6 * np.where(q < 2, (2 - q) ** 5, 0) + 15 * np.where(q < 1, (1 - q) ** 5, 0)
+    return s, w.sum(axis=1)  # uniform v: the marginal up to a constant factor
+
+
+def fringe_share(eps: float) -> float:
+    """The share of a straight interface's colour gradient carried by particles whose normal fails Eq. 30
+    (|n| <= eps / h), in the continuous limit: what ``fringe = "drop"`` takes off the CSF force at every dx."""
+    s, m = _kernel_marginal()
+    m = m / np.trapezoid(m, s)  # |n| h of a unit colour step
+    return float(np.trapezoid(np.where(m <= eps, m, 0.0), s))
+
+
 def interface_depth_table(k: int = 257) -> np.ndarray:
     """Phi^-1 at C~ = 0, 1/(k-1), ..., 1: the distance / h from a straight interface at which the smoothed
     colour of a sharp step (C = 1 on the heavy side) equals C~. Phi is the cumulative integral of the
     quintic kernel's one-dimensional marginal (continuous limit of Eq. 25)."""
-    s = np.linspace(-3.0, 3.0, 2401)
-    v = np.linspace(0.0, 3.0, 1201)
-    q = np.hypot(s[:, None], v[None, :])
-    w = np.where(q < 3, (3 - q) ** 5, 0) - 6 * np.where(q < 2, (2 - q) ** 5, 0) + 15 * np.where(q < 1, (1 - q) ** 5, 0)
-    marg = w.sum(axis=1)  # uniform v: the marginal up to a constant factor (normalised below)
+    s, marg = _kernel_marginal()  # normalised below
     phi = np.concatenate([[0.0], np.cumsum(0.5 * (marg[1:] + marg[:-1]) * np.diff(s))])
     phi /= phi[-1]
     keep = np.concatenate([[True], np.diff(phi) > 0])
@@ -203,7 +259,8 @@ def interface_depth_table(k: int = 257) -> np.ndarray:
 class Interface:
     """Colour, smoothed colour and normals of a scene with two or more phases (+ CSF when sigma > 0)."""
 
-    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "mean", curvature: str = "particle"):
+    def __init__(self, sim, sigma: float = 0.0, eps: float = 0.01, force: str = "mean", curvature: str = "particle",
+                 fringe: str = "drop"):
         case = sim.case
         dev = sim.device
         nf = sim.state.fluid_count
@@ -218,6 +275,9 @@ class Interface:
         self.normal = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.unit = wp.zeros(n, dtype=wp.vec2, device=dev)
         self.curvature = wp.zeros(n, dtype=float, device=dev)
+        self.extend = fringe == "extend"
+        # Eq. 29's curvature of the reliable particles, before extend_curvature gives it to the fringe ("extend" only)
+        self.reliable_curvature = wp.zeros(n if self.extend else 1, dtype=float, device=dev)
         self.sigma = float(sigma)
         self.mode = {"seed": 0, "balanced": 1, "mean": 2}[force]
         self.rho_mean = float(0.5 * (rho0.max() + rho0.min()))
@@ -233,9 +293,13 @@ class Interface:
         wp.launch(compute_normal, dim=nf, inputs=[s.x, self.color_s, sim.theta, s.tag, nl.start, nl.nbr, prm, self.eps],
                   outputs=[self.normal, self.unit], device=dev)
         if self.sigma > 0.0:
+            kappa = self.reliable_curvature if self.extend else self.curvature
             wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, self.color_s, sim.theta, s.tag, nl.start, nl.nbr,
                                                           prm, self.to_interface, self.depth],
-                      outputs=[self.curvature], device=dev)
+                      outputs=[kappa], device=dev)
+            if self.extend:
+                wp.launch(extend_curvature, dim=nf, inputs=[s.x, self.normal, self.unit, kappa, sim.theta, s.tag, nl.start,
+                                                            nl.nbr, prm], outputs=[self.curvature], device=dev)
             wp.launch(compute_csf_force, dim=nf,
                       inputs=[s.x, self.color_s, self.normal, self.curvature, sim.theta, s.rho, s.tag, nl.start, nl.nbr, prm,
                               self.sigma, self.mode, self.rho_mean],
