@@ -1,17 +1,22 @@
 #!/bin/bash
-# GPU session 29 (2026-12-24): the CUDA tests of the whole suite (`tests -k cuda`; shifting.speed_floor's first CUDA run),
-# then Hysing TC1 at dx = 1/160 from the lattice, each run read by benchmarks/circularity_smoothing.py (the bubble metric plus
-# its circularity at 3h and 4h, so c_min also extrapolates to zero smoothing), one setting changed at a time from the case:
-# which of them moves the zero-smoothing c_min, which sits 0.15-0.18 % below TP2D at 1/160 on the CPU (docs/validation.md
-# section 2.20). PAR runs share the GPU at a time (their wall times are then not the code's speed).
-#   TESTS=1 PAR=4 DEADLINE=560 bash benchmarks/gpu_session29.sh     (after the three set-up calls of gpu_session24.sh)
-# VARIANTS: name:key=value,key=value ...  (name "base": the case as it is; member=K runs round-off member K, dx=D at D instead of DX). Each run's metrics.csv and log come back under
-# $OUT/<name>; score them here with `python benchmarks/circularity_smoothing.py --score DIR ...`.
+# Written in session 29 (2026-12-24), not yet run: no GPU machine could be started that session. For the next lease:
+# the CUDA tests of the whole suite (`tests -k cuda`: surface_tension.fringe's and shifting.speed_floor's first CUDA
+# runs), then Hysing TC1 from the lattice through benchmarks/circularity_smoothing.py (the bubble metric plus its
+# circularity at 3h and 4h, so c_min also extrapolates to zero smoothing; docs/validation.md section 2.20), with
+# surface_tension.fringe = "extend" for Xu's and the Fickian shift at 1/80 and 1/160, two round-off members each, to t = 3 s:
+# the runs that decide whether "extend" becomes the default. PAR runs share the GPU at a time (their wall times are then
+# not the code's speed).
+#   TESTS=1 PAR=4 DEADLINE=560 bash benchmarks/gpu_session29.sh     (after the set-up calls of gpu_session24.sh; in session
+#   29 the tree had grown to 19 MiB, so .dev_a needed splitting too: four set-up calls of about 25 MiB each)
+# VARIANTS: name:key=value,key=value ...  (member=K runs round-off member K, dx=D at D instead of DX). Each run's
+# metrics.csv and log come back under $OUT/<name>; score them here with `python benchmarks/circularity_smoothing.py --score
+# DIR ...` and `python benchmarks/tc1_ensemble.py --score DIR ...`.
 . "$(dirname "$0")/gpu_stage.sh"
 PAR=${PAR:-4}
 DX=${DX:-1/160}
-T_END=${T_END:-2.1}
-VARIANTS=${VARIANTS:-"base: dthalf:solver.cfl=0.125,solver.visc=0.0625,solver.force=0.125,solver.capillary=0.125 eps0.001:surface_tension.eps_normal=0.001 alpha0:solver.density_relaxation=0.0 curvif:surface_tension.curvature=\"interface\" tol1e-10:solver.ppe_tol=1e-10 fickian:shifting.form=\"fickian\" xuC0.02:shifting.coefficient=0.02 h1.3:solver.h_factor=1.3"}
+T_END=${T_END:-3}
+EXT='surface_tension.fringe="extend"' FICK='shifting.form="fickian"'
+VARIANTS=${VARIANTS:-"xu160:$EXT fick160:$EXT,$FICK xu160m1:$EXT,member=1 fick160m1:$EXT,$FICK,member=1 xu80:$EXT,dx=1/80 fick80:$EXT,$FICK,dx=1/80 xu80m1:$EXT,dx=1/80,member=1 fick80m1:$EXT,$FICK,dx=1/80,member=1"}
 if [ "${TESTS:-0}" = 1 ]; then
   stage 300 timeout 280 python3 -m pytest -q -p no:cacheprovider tests -k "cuda" 2>&1 | tail -n 15
 fi
