@@ -1,5 +1,7 @@
 """Two-phase pieces: CSF curvature of a circle, a flat interface, shifting, and a short rising bubble."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -294,6 +296,22 @@ def test_fringe_extend_keeps_the_whole_force(device):
     assert 0.92 < got["drop", 0.08] < 0.97, got
     assert all(abs(got["extend", eps] - 1.0) < 0.01 for eps in (0.01, 0.08)), got
     assert abs(got["extend", 0.08] - got["extend", 0.01]) < 0.01, got
+
+
+def test_a_costly_fringe_is_warned_of(caplog):
+    """eps_normal above 0.025 with fringe = "drop" warns of the force it costs (4.2 % at 0.08); the default (0.34 %) and
+    "extend" do not."""
+    import logging
+
+    from warpsph.config import load_case
+
+    case = Path(__file__).resolve().parents[1] / "cases" / "bubble_hysing_tc1.toml"
+    caplog.set_level(logging.WARNING, logger="warpsph")
+    for sets in ([], ['surface_tension.fringe="extend"', "surface_tension.eps_normal=0.08"]):
+        Simulation(load_case(case, ["dx=0.05", *sets]), "cpu")
+    assert not any("fringe" in r.message for r in caplog.records)
+    Simulation(load_case(case, ["dx=0.05", "surface_tension.eps_normal=0.08"]), "cpu")
+    assert any("carry 4.2 % of the interface's colour gradient" in r.message for r in caplog.records)
 
 
 def test_disc_takes_whole_shells_closest_to_its_area():

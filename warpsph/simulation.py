@@ -24,7 +24,7 @@ from .ppe.solve import PPEError, PressureSolver
 from .projection import displace, relax_displacement
 from .state import ParticleState, SphParams, make_state
 from .shifting import Shifting
-from .surface_tension import Interface
+from .surface_tension import Interface, fringe_share
 from .timestep import BAD_NONFINITE, TimeStepper
 
 log = logging.getLogger("warpsph")
@@ -35,6 +35,7 @@ VOID_WARN = 0.65  # smallest fluid number density / the lattice's below which a 
 # and 1.8e-4 (a periodic shear layer, sigma 0.3, mu 1e-4: the kinetic energy doubled in 2 s); passing at 0.02 (the oscillating
 # drop), 0.064 (TC1), 0.23 (TC2). No run between 6.4e-4 and 0.02.
 OHNESORGE_WARN = 3e-3
+FRINGE_WARN_EPS = 0.025  # surface_tension.eps_normal above which "drop" costs the CSF force more than 1 % (fringe_share)
 COMPRESSIVE_SHARE_WARN = 0.5  # rms div u / rms |grad u| (metrics.compressive) above which, with the next, a run warns
 COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change per step that the compression must exceed
 # a phase's volume sum m / rho (rho = m Theta at the particles, seed Eq. 26) this far from its rest volume sum m / rho0: the
@@ -170,6 +171,12 @@ class Simulation:
                                 "(L = %g m, the box's smaller side), below %g: at such viscosities the CSF's spurious currents "
                                 "grew until voids opened or the flow gained energy it has no source for (docs/stability.md "
                                 "section 2.1); watch kinetic_energy", oh, length, OHNESORGE_WARN)
+                if st.fringe == "drop" and st.eps_normal > FRINGE_WARN_EPS:  # fringe_share(0.025) = 1 %; the default's is 0.34 %
+                    share = fringe_share(st.eps_normal)
+                    log.warning('surface_tension.eps_normal = %g with fringe = "drop": the particles whose normal it rejects '
+                                "carry %.1f %% of the interface's colour gradient and get no force, so the CSF force and the "
+                                'Laplace jump fall short by about that at every dx; fringe = "extend" keeps it '
+                                "(docs/method.md, Surface tension)", st.eps_normal, 100 * share)
         self.shifting = None
         sh = case.shifting
         form_keys = {"xu": ("coefficient",), "fickian": ("diffusion", "speed_floor")}  # the keys only one form reads
