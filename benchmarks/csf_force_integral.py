@@ -1,9 +1,8 @@
 """How much of the colour gradient the CSF force covers: the area integral of kappa |grad C~| on Hysing TC1's t = 0 bubble.
 
-(1 / 2 pi) sum_a V_a (-kappa_a) n_a . r^_a over the fluid particles (r^ the unit vector from the bubble's centre, n the
-Eq. 27 normal, kappa the curvature the CSF force uses, 0 where it gives none) is 1 in the continuous limit when every
-point of the smoothed interface carries the curvature of the level set through it (1 / (R + d)); it sets the Laplace
-jump the balanced force delivers. surface_tension.fringe = "drop" (Morris) leaves out the particles whose normal fails
+``surface_tension.circle_force_integral``: (1 / 2 pi) sum_a V_a (-kappa_a) n_a . r^_a over the fluid particles, 1 in the
+continuous limit when every point of the smoothed interface carries the curvature of the level set through it
+(1 / (R + d)); it sets the Laplace jump the balanced force delivers. surface_tension.fringe = "drop" (Morris) leaves out the particles whose normal fails
 Eq. 30, a share of the gradient that depends on eps and not on dx (surface_tension.fringe_share); "extend" gives them
 their reliable neighbours' curvature (docs/validation.md section 2.20).
 
@@ -24,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 from warpsph.config import load_case  # noqa: E402
 from warpsph.integrator import update_density  # noqa: E402
 from warpsph.simulation import Simulation  # noqa: E402
-from warpsph.surface_tension import fringe_share  # noqa: E402
+from warpsph.surface_tension import circle_force_integral, fringe_share  # noqa: E402
 
 
 def force_integral(dx: str, eps: float, fringe: str) -> float:
@@ -34,14 +33,7 @@ def force_integral(dx: str, eps: float, fringe: str) -> float:
     sim.neighbors.build(sim.state.x, sim.params)
     update_density(sim)
     sim.interface.compute(sim)
-    nf = sim.state.fluid_count
-    centre = np.asarray(case.phases[1].fill.circle.center)
-    x = sim.state.x.numpy()[:nf].astype(np.float64) - centre
-    r_hat = x / np.linalg.norm(x, axis=1)[:, None]
-    kappa = sim.interface.curvature.numpy()[:nf].astype(np.float64)
-    n = sim.interface.normal.numpy()[:nf].astype(np.float64)
-    vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
-    return float(np.sum(vol * -kappa * np.sum(n * r_hat, axis=1)) / (2.0 * np.pi))
+    return circle_force_integral(sim, case.phases[1].fill.circle.center)
 
 
 def main() -> int:

@@ -259,29 +259,15 @@ def test_curvature_carried_to_the_interface(device):
     assert all(abs(0.5 * (v[0] + v[1]) + 1.0) < 0.03 for v in sides.values()), sides
 
 
-def _force_integral(sim, center, radius):
-    """(1 / 2 pi) sum_a V_a (-kappa_a) n_a . r^_a on a circle: the area integral of kappa |grad C~|, which is 2 pi in the
-    continuous limit when kappa is the curvature of the level set through each point (1 / (R + d) at distance d), so 1
-    when the force covers the whole colour gradient (it sets the Laplace jump the balanced force delivers)."""
-    _interface(sim)
-    nf = sim.state.fluid_count
-    x = sim.state.x.numpy()[:nf].astype(float) - np.asarray(center)
-    r_hat = x / np.linalg.norm(x, axis=1)[:, None]
-    kappa = sim.interface.curvature.numpy()[:nf].astype(float)
-    n = sim.interface.normal.numpy()[:nf].astype(float)
-    vol = 1.0 / sim.theta.numpy()[:nf].astype(float)
-    return float(np.sum(vol * -kappa * np.sum(n * r_hat, axis=1)) / (2.0 * np.pi))
-
-
 def test_fringe_extend_keeps_the_whole_force(device):
     """surface_tension.fringe: with "drop" (Morris) the particles whose normal fails Eq. 30 get no force, so the force
-    falls short by their share of the colour gradient, 4.2 % at eps = 0.08 in the continuous limit (fringe_share;
-    0.34 % at 0.01); with "extend" they carry their reliable neighbours' curvature and the force integral does not
-    depend on eps. Measured on the R = 0.2, R/dx = 20 lattice circle: drop 0.998 (eps 0.01) and 0.944 (0.08); extend
-    1.003 and 1.004 (TC1's bubble at dx = 1/40 ... 1/160: extend 0.999-1.004 at both eps; the excess over 1 is the
-    lattice staircase's). Bounds: drop at 0.08 short by 3-8 %, extend within 1 % of 1 at both eps and within 1 % of
-    each other."""
-    from warpsph.surface_tension import fringe_share
+    falls short by their share of the colour gradient (circle_force_integral: 1 when the force covers all of it), 4.2 %
+    at eps = 0.08 in the continuous limit (fringe_share; 0.34 % at 0.01); with "extend" they carry their reliable
+    neighbours' curvature and the force integral does not depend on eps. Measured on the R = 0.2, R/dx = 20 lattice
+    circle: drop 0.998 (eps 0.01) and 0.944 (0.08); extend 1.003 and 1.004 (TC1's bubble at dx = 1/40 ... 1/160: extend
+    0.999-1.004 at both eps; the excess over 1 is the lattice staircase's). Bounds: drop at 0.08 short by 3-8 %, extend
+    within 1 % of 1 at both eps and within 1 % of each other."""
+    from warpsph.surface_tension import circle_force_integral, fringe_share
 
     assert abs(fringe_share(0.08) - 0.0425) < 0.001 and abs(fringe_share(0.01) - 0.0034) < 0.0002
     centre, R = (0.5, 0.5), 0.2
@@ -292,7 +278,9 @@ def test_fringe_extend_keeps_the_whole_force(device):
                             phase=[{"name": "heavy", "rho0": 1000.0, "mu": 1.0, "fill": "remaining"},
                                    {"name": "light", "rho0": 100.0, "mu": 0.1,
                                     "fill": {"circle": {"center": list(centre), "radius": R}}}])
-            got[fringe, eps] = _force_integral(Simulation(case, device), centre, R)
+            sim = Simulation(case, device)
+            _interface(sim)
+            got[fringe, eps] = circle_force_integral(sim, centre)
     assert 0.92 < got["drop", 0.08] < 0.97, got
     assert all(abs(got["extend", eps] - 1.0) < 0.01 for eps in (0.01, 0.08)), got
     assert abs(got["extend", 0.08] - got["extend", 0.01]) < 0.01, got

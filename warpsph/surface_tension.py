@@ -245,6 +245,21 @@ def fringe_share(eps: float) -> float:
     return float(np.trapezoid(np.where(m <= eps, m, 0.0), s))
 
 
+def circle_force_integral(sim, centre) -> float:
+    """(1 / 2 pi) sum_a V_a (-kappa_a) n_a . r^_a over the fluid particles, r^ the unit vector from ``centre`` [m], after
+    ``sim.interface.compute``: the area integral of kappa |grad C~| around a circular interface, which is 2 pi in the
+    continuous limit when every point carries the curvature of the level set through it (1 / (R + d)), so 1 when the
+    CSF force covers the whole colour gradient (it sets the Laplace jump the balanced force delivers). A diagnostic of
+    ``fringe`` (tests/test_two_phase.py, benchmarks/csf_force_integral.py); host-side, not used by a step."""
+    nf = sim.state.fluid_count
+    x = sim.state.x.numpy()[:nf].astype(np.float64) - np.asarray(centre, dtype=np.float64)
+    r_hat = x / np.linalg.norm(x, axis=1)[:, None]
+    kappa = sim.interface.curvature.numpy()[:nf].astype(np.float64)
+    n = sim.interface.normal.numpy()[:nf].astype(np.float64)
+    vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
+    return float(np.sum(vol * -kappa * np.sum(n * r_hat, axis=1)) / (2.0 * np.pi))
+
+
 def interface_depth_table(k: int = 257) -> np.ndarray:
     """Phi^-1 at C~ = 0, 1/(k-1), ..., 1: the distance / h from a straight interface at which the smoothed
     colour of a sharp step (C = 1 on the heavy side) equals C~. Phi is the cumulative integral of the
