@@ -156,3 +156,17 @@ def test_python_api_run_log_has_info_lines(tmp_path):
     log = (out / "run.log").read_text()
     assert "ensemble member 1" in log and "output t = 0.01 s" in log
     assert "ensemble member" not in r.stderr + r.stdout
+
+
+def test_output_times_are_written_without_float_noise():
+    """metrics.csv's t and run.pvd's times are the output times as a user types them: 12 * 0.05 is written 0.6, not
+    0.6000000000000001 (the landed clock k * every), while a time that is not near a short decimal keeps 12 digits."""
+    from warpsph.io.run import output_time
+
+    for every in (0.05, 0.1, 0.025, 1 / 3):
+        for k in range(1, 200):
+            t = output_time(k * every)
+            assert abs(t - k * every) <= 5e-12 * k * every  # 12 significant digits
+            if every != 1 / 3:
+                assert repr(t) == repr(round(k * every, 6)), (every, k, repr(k * every))
+    assert repr(output_time(12 * 0.05)) == "0.6"

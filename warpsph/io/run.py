@@ -134,6 +134,13 @@ def _show(v) -> str:
     return repr(list(v) if isinstance(v, tuple) else v)
 
 
+def output_time(t: float) -> float:
+    """The time written for an output (metrics.csv's t, the frames' times in run.pvd): the simulation's time to 12
+    significant digits, so an output landed on k * every reads 0.6, not 0.6000000000000001 (the run's own clock, its
+    checkpoints and final.npz keep the unrounded value)."""
+    return float(f"{t:.12g}")
+
+
 class RunWriter:
     def __init__(self, out: str | Path, case: Case, device: str, resume: bool = False, overwrite: bool = False,
                  vtk: bool | None = None, log_file: bool = True):
@@ -254,7 +261,8 @@ class RunWriter:
         """One output: a metrics row, a frame (with VTK on), a checkpoint when due. Returns the frame fields (made once,
         at the current positions) for the checks that follow it."""
         f = sim.frame_fields()
-        row = {"t": sim.t, "step": sim.steps}
+        t = output_time(sim.t)
+        row = {"t": t, "step": sim.steps}
         row.update(sim.metrics(f))
         self.rows.append(row)
         self._write_metrics()
@@ -262,7 +270,7 @@ class RunWriter:
             k = len(self.frames)
             name = f"frames/frame_{k:05d}.vtp"
             write_frame(self.out / name, f)
-            self.frames.append((sim.t, name))
+            self.frames.append((t, name))
             write_pvd(self.out / "run.pvd", self.frames)
         every = self.case.output.checkpoint_every
         if every is None or sim.t >= self.last_checkpoint_t + every - 1e-12 or sim.t >= self.case.t_end - 1e-12:
