@@ -22,7 +22,7 @@ def wall_time(run: Path) -> str:
 
 
 def fmt(s: dict, e: dict, key: str, t_key: str | None = None) -> str:
-    if key not in s:
+    if key not in s or not math.isfinite(s[key]):  # y_c(3) of a run that stopped before t = 3 s is NaN
         return "—"
     txt = f"{s[key]:.4f}" + (f" ({100 * e['err_' + key]:+.2f} %)" if "err_" + key in e else "")
     return txt + (f" at {s[t_key]:.3f}" if t_key else "")
@@ -46,7 +46,7 @@ for arg in [a for a in sys.argv[1:] if a != "--markdown"]:
         peaks = [fmt(s, e, "v_max", "t_v_max")] if case == 1 else [fmt(s, e, "v_max1", "t_v_max1"), fmt(s, e, "v_max2", "t_v_max2")]
         print(f"| 1/{n} | {dev} | {fmt(s, e, 'y_c_3')} | " + " | ".join(peaks) + f" | {fmt(s, e, 'c_min', 't_c_min')} | {wall_time(run)} | {prov.get('started', '')[:10]} |")
     else:
-        print(f"{run.name}: dx = {res['dx']:.5g}, t_last = {m['t'][-1]:.3f}: y_c(3) = {s['y_c_3']:.4f} ({100 * e['err_y_c_3']:+.2f} %), "
+        print(f"{run.name}: dx = {res['dx']:.5g}, t_last = {m['t'][-1]:.3f}: y_c(3) = {fmt(s, e, 'y_c_3')}, "
               + ", ".join(f"{k} = {s[k]:.4f} at {s['t_' + k]:.3f} ({100 * e.get('err_' + k, float('nan')):+.2f} %)"
                           for k in (("v_max",) if case == 1 else ("v_max1", "v_max2")) if k in s) + ", "
               f"c_min = {s['c_min']:.4f} at {s['t_c_min']:.3f} ({100 * e.get('err_c_min', float('nan')):+.2f} %), wall {wall_time(run)}; "

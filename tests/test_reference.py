@@ -50,3 +50,19 @@ def test_label_drift_of_a_series():
     assert abs(label_drift(t, y, v)) < 2e-5
     assert label_drift(t, y - 1.6e-3 * t / 3.0, v) == pytest.approx(-1.6e-3, abs=2e-5)
     assert np.isnan(label_drift(t[:30], y[:30], v[:30]))  # the run did not reach t = 3 s
+
+
+def test_a_series_that_stops_early_has_no_y_c_3():
+    """A run stopped before t = 3 s has no y_c(3): NaN, not its last y_c under that name; the maximum it has reached
+    is still its v_c,max, and a series that reaches t = 3 s (to float noise) has y_c(3)."""
+    from warpsph.reference import bubble_summary
+
+    ref = hysing_series(1)
+    t = np.arange(0.0, 2.1 + 1e-9, 0.05)
+    y, v, c = (np.interp(t, ref["t"], ref[k]) for k in ("y_c", "v_c", "circularity"))
+    s = bubble_summary(t, y, v, c)
+    assert np.isnan(s["y_c_3"]) and s["v_max"] == pytest.approx(0.2417, rel=0.01)
+    t = np.arange(61) * 0.05  # ends at 3.0000000000000004 or 2.9999999999999996, either way t = 3 s
+    y, v, c = (np.interp(np.minimum(t, 3.0), ref["t"], ref[k]) for k in ("y_c", "v_c", "circularity"))
+    assert bubble_summary(t, y, v, c)["y_c_3"] == pytest.approx(float(np.interp(3.0, ref["t"], ref["y_c"])), rel=1e-9)
+    assert bubble_summary(t * (1 - 1e-12), y, v, c)["y_c_3"] == pytest.approx(float(np.interp(3.0, ref["t"], ref["y_c"])), rel=1e-9)

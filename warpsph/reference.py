@@ -56,8 +56,10 @@ def _peak(t, y, fn=np.argmax):
 
 
 def bubble_summary(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndarray, t_end: float = 3.0) -> dict[str, float]:
-    """y_c(3), v_c,max and its time, c_min and its time from metric series."""
-    out = {"y_c_3": float(np.interp(t_end, t, y_c))}
+    """y_c(3), v_c,max and its time, c_min and its time from metric series. y_c(3) is NaN for a series that ends before
+    t_end (a run stopped early: np.interp would return its last y_c, labelled as y_c(3))."""
+    ends = len(t) > 0 and t[-1] >= t_end - 1e-9 * max(1.0, abs(t_end))
+    out = {"y_c_3": float(np.interp(t_end, t, y_c)) if ends else float("nan")}
     out["t_v_max"], out["v_max"] = _peak(t, v_c)
     ok = np.isfinite(circ)
     out["t_c_min"], out["c_min"] = _peak(t[ok], circ[ok], np.argmin)
