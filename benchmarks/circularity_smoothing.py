@@ -11,8 +11,11 @@ the circularity extrapolated to zero smoothing (``zero_smoothing``: c(s) = c0 + 
 with its miss of the 3h reading as the check that the smoothing's effect is the rounding alone).
 
     python benchmarks/circularity_smoothing.py --dx 1/80 --out DIR [--t-end 2.1] [--device cpu] [--member K] [--set KEY=VALUE ...]
-    python benchmarks/circularity_smoothing.py --score DIR [DIR ...]
+    python benchmarks/circularity_smoothing.py --score [--window T0 T1] DIR [DIR ...]
     python benchmarks/circularity_smoothing.py --sweep DX=FRAME [DX=FRAME ...]
+
+--window T0 T1 adds each error averaged over the outputs in [T0, T1] (the circularity at 2h and at zero smoothing against
+MooNMD's series; v_c and y_c against it, relative to TP2D's v_c,max and y_c(3)): the whole curve's offset.
 
 --sweep reads one frame (a run's final.npz or checkpoint; DX a number or fraction; h = dx as in the Hysing cases) at
 smoothing 1h ... 6h and prints each reading's error against MooNMD's circularity series at the frame's time: where the
@@ -52,7 +55,26 @@ def zero_smoothing(c2h, c3h, c4h):
     return c2h - 4.0 * a, c3h - (c2h + 5.0 * a)
 
 
-def score(runs: list[str]) -> None:
+def window_means(m: dict, t0: float, t1: float) -> str:
+    """The circularity's error against MooNMD's series (2h and zero smoothing), and v_c's and y_c's (relative to TP2D's
+    v_c,max and y_c(3)), each averaged over the outputs in [t0, t1]: the whole curve's offset, not one point of it."""
+    import numpy as np
+
+    from warpsph.reference import hysing_series
+
+    ref = hysing_series(1)
+    t = m["t"]
+    w = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    c0, _ = zero_smoothing(m["circularity"], m["circularity_3h"], m["circularity_4h"])
+    c_ref = np.interp(t, ref["t"], ref["circularity"])
+    cells = {"c(s->0)": 100 * (c0 / c_ref - 1), "c(2h)": 100 * (m["circularity"] / c_ref - 1),
+             "v_c": 100 * (m["v_c"] - np.interp(t, ref["t"], ref["v_c"])) / HYSING_TC1["v_max"],
+             "y_c": 100 * (m["y_c"] - np.interp(t, ref["t"], ref["y_c"])) / HYSING_TC1["y_c_3"]}
+    return (f"mean error over t = {t0:g}-{min(t1, t[-1]):g} s ({int(w.sum())} outputs): "
+            + ", ".join(f"{k} {v[w].mean():+.3f} %" for k, v in cells.items()))
+
+
+def score(runs: list[str], window: tuple[float, float] | None = None) -> None:
     ref = HYSING_TC1["c_min"]
     for run in runs:
         m = read_metrics(Path(run))
@@ -66,7 +88,7 @@ def score(runs: list[str]) -> None:
             t, c = summary["t_c_min"], summary["c_min"]
             cells.append(f"{col} c_min {c:.5f} at {t:.3f} s ({100 * (c / ref - 1):+.3f} %)")
         print(f"{run}: " + "; ".join(cells) + f"; s->0 fit misses 3h by at most {100 * abs(miss[late]).max():.3f} points "
-              "(t >= 0.5 s, or the last output)", flush=True)
+              "(t >= 0.5 s, or the last output)" + (f"; {window_means(m, *window)}" if window else ""), flush=True)
 
 
 def sweep(specs: list[str]) -> None:
@@ -93,8 +115,15 @@ def sweep(specs: list[str]) -> None:
 
 
 def main() -> int:
-    if len(sys.argv) > 1 and sys.argv[1] in ("--score", "--sweep"):
-        (score if sys.argv[1] == "--score" else sweep)(sys.argv[2:])
+    if len(sys.argv) > 1 and sys.argv[1] == "--score":
+        rest = sys.argv[2:]
+        window = None
+        if rest[:1] == ["--window"]:  # --score --window T0 T1 DIR ...
+            window, rest = (float(rest[1]), float(rest[2])), rest[3:]
+        score(rest, window)
+        return 0
+    if len(sys.argv) > 1 and sys.argv[1] == "--sweep":
+        sweep(sys.argv[2:])
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default=str(ROOT / "cases/bubble_hysing_tc1.toml"))
