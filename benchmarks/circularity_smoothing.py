@@ -119,7 +119,10 @@ def main() -> int:
         rest = sys.argv[2:]
         window = None
         if rest[:1] == ["--window"]:  # --score --window T0 T1 DIR ...
-            window, rest = (float(rest[1]), float(rest[2])), rest[3:]
+            try:
+                window, rest = (float(rest[1]), float(rest[2])), rest[3:]
+            except (IndexError, ValueError):
+                sys.exit("circularity_smoothing: --window needs two times T0 T1 before the run folders")
         score(rest, window)
         return 0
     if len(sys.argv) > 1 and sys.argv[1] == "--sweep":

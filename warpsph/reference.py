@@ -55,11 +55,15 @@ def _peak(t, y, fn=np.argmax):
     return float(t[i]), float(y[i])
 
 
+def _reaches(t, t_end: float) -> bool:
+    """Whether output times t (ascending) reach t_end, to float noise in the landed clock."""
+    return len(t) > 0 and t[-1] >= t_end - 1e-9
+
+
 def bubble_summary(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndarray, t_end: float = 3.0) -> dict[str, float]:
     """y_c(3), v_c,max and its time, c_min and its time from metric series. y_c(3) is NaN for a series that ends before
     t_end (a run stopped early: np.interp would return its last y_c, labelled as y_c(3))."""
-    ends = len(t) > 0 and t[-1] >= t_end - 1e-9 * max(1.0, abs(t_end))
-    out = {"y_c_3": float(np.interp(t_end, t, y_c)) if ends else float("nan")}
+    out = {"y_c_3": float(np.interp(t_end, t, y_c)) if _reaches(t, t_end) else float("nan")}
     out["t_v_max"], out["v_max"] = _peak(t, v_c)
     ok = np.isfinite(circ)
     out["t_c_min"], out["c_min"] = _peak(t[ok], circ[ok], np.argmin)
@@ -95,7 +99,7 @@ def label_drift(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, t_end: float = 
 
     t = np.asarray(t, dtype=float)
     sel = t <= t_end + 1e-9
-    if sel.sum() < 3 or abs(t[sel][-1] - t_end) > 1e-9:
+    if sel.sum() < 3 or not _reaches(t[sel], t_end):
         return float("nan")
     y_c = np.asarray(y_c, dtype=float)
     return float(y_c[sel][-1] - y_c[0] - simpson(np.asarray(v_c, dtype=float)[sel], x=t[sel]))
