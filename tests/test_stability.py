@@ -105,18 +105,22 @@ def test_a_void_warns_then_stops(caplog):
     assert lattice.check_voids() > 0.95
 
 
-def test_bubble_survives_steps_at_twice_the_capillary_bound():
-    """Hysing TC1 at dx = 1/40 with the viscous coefficient at its cap (0.5), cfl 1 and capillary 3: dt = 0.0167 s,
-    2.2x Brackbill's capillary bound sqrt(rho_mean h^3 / (2 pi sigma)) and 10x the default step, set by the viscous
-    bound (docs/stability.md section 2.1). The run stays ordered and without voids and rises as the reference does
-    to within the time-step error measured there (y_c(1) +1.9 % against MooNMD; +0.2 % with the default steps)."""
+@pytest.mark.parametrize("h_factor, visc, max_steps", [(1.0, 0.5, 61), (1.3, 0.433, 41)])
+def test_bubble_survives_steps_at_twice_the_capillary_bound(h_factor, visc, max_steps):
+    """Hysing TC1 at dx = 1/40 with cfl 1 and capillary 3, the step set by the viscous bound at 2.2x Brackbill's capillary
+    bound sqrt(rho_mean h^3 / (2 pi sigma)), 10x the default step (docs/stability.md section 2.1). At h = dx the viscous
+    coefficient at its cap (0.5) gives dt = 0.0167 s; at the case's h = 1.3 dx (since 2026-12-24) both bounds grow (h^2,
+    h^1.5), and visc = 0.433 gives dt = 0.025 s, the same 2.2x (the cap, 0.5, would give 2.5x: a particle then leaves
+    through the side wall at t = 0.97 s). The run stays ordered and without voids and rises as the reference does to
+    within the time-step error measured there (y_c(1) +1.9 % against MooNMD at h = dx, +0.2 % with the default steps;
+    +0.21 % at 1.3 dx)."""
     from warpsph.reference import hysing_series
 
-    case = load_case(CASES / "bubble_hysing_tc1.toml",
-                     ["dx=1/40", "t_end=1", "solver.visc=0.5", "solver.cfl=1", "solver.capillary=3"])
+    case = load_case(CASES / "bubble_hysing_tc1.toml", ["dx=1/40", "t_end=1", f"solver.visc={visc}", "solver.cfl=1",
+                                                        "solver.capillary=3", f"solver.h_factor={h_factor}"])
     sim = Simulation(case, "cpu")
     sim.advance_to(1.0)
-    assert sim.steps <= 61  # every step at the viscous bound, 0.0167 s
+    assert sim.steps <= max_steps  # every step at the viscous bound
     f = sim.fields()
     assert all(np.all(np.isfinite(f[k])) for k in ("x", "v", "p"))
     assert sim.check_voids() > 0.65 and sim.check_order() > 0.5

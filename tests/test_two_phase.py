@@ -168,14 +168,17 @@ def test_closed_box_net_volume_flux_with_the_renormalised_divergence():
     t = 1 s: with the difference-form divergence the fluid's mean v_y reaches 2.9 % of v_c (0.9 s; 1.1 % at 1/40,
     0.29 % at 1/80: the PPE's compatibility defect, docs/validation.md section 2.7); with solver.divergence =
     "renormalised" it stays below 0.7 % (measured). Bound: 1 % of v_c, a third of the 3 % v_max acceptance, which the
-    difference form must fail here (so the measurement can tell the two apart)."""
+    difference form must fail here (so the measurement can tell the two apart). At h = dx, where it was measured: with the
+    case's h = 1.3 dx (since 2026-12-24) the 3.9 dx support spans most of this coarse bubble's radius (5 dx) and the two
+    forms read 0.76 % and 1.57 %."""
     from warpsph.config import load_case
     from pathlib import Path
 
     path = Path(__file__).resolve().parents[1] / "cases" / "bubble_hysing_tc1.toml"
     worst = {}
     for mode in ("difference", "renormalised"):
-        sim = Simulation(load_case(path, ["dx=1/20", "t_end=1.0", f"solver.divergence={mode}", 'metrics=["bubble","net_flux"]']), "cpu")
+        sim = Simulation(load_case(path, ["dx=1/20", "t_end=1.0", "solver.h_factor=1", f"solver.divergence={mode}",
+                                          'metrics=["bubble","net_flux"]']), "cpu")
         w = 0.0
         for t in np.arange(0.5, 1.0001, 0.1):
             sim.advance_to(t)

@@ -1,11 +1,10 @@
 """Slow physics validations (`make validate`): the benchmark cases at dx = 1/40 against their references.
 
-Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80; the 1/40 runs meet them too,
-measured 2026-12-14 with the defaults (density-invariance term alpha = 0.01, exactly alpha at the default steps since
-session 8): TC1 (balanced CSF) y_c(3) +0.22 %, v_max +2.02 %, c_min +1.22 %; TC2 ("mean" CSF) y_c(3) −0.05 %, first v_c
-maximum +0.02 %; with
-alpha = 0 +0.61 / +2.36 / +1.62 % and +0.32 / +0.2 %). A change of formulation that moves a headline
-quantity past them fails here.
+Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80). TC1 runs at 1/40 and 1/80 with its case's
+h = 1.3 dx (since 2026-12-24, docs/validation.md section 2.21), so that the errors must also fall; TC2 runs at 1/40, where
+the case (h = dx) meets them (measured 2026-12-14 with the defaults: y_c(3) -0.05 %, first v_c maximum +0.02 %; rerun
+2026-12-24: -0.33 / +0.01 %, the same run up to round-off, which its skirt's break-up amplifies). A change of formulation
+that moves a headline quantity past them fails here.
 """
 
 from pathlib import Path
@@ -33,10 +32,20 @@ def _series(case_file, overrides=()):
 
 
 @pytest.mark.slow
-def test_hysing_tc1_dx40():
-    m, _ = _series("bubble_hysing_tc1.toml")
-    e = bubble_errors(bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]), HYSING_TC1)
-    assert abs(e["err_y_c_3"]) <= 0.01 and abs(e["err_v_max"]) <= 0.03 and abs(e["err_c_min"]) <= 0.02, e
+def test_hysing_tc1_errors_fall_from_dx40_to_dx80():
+    """TC1 as the case stands (h = 1.3 dx) at 1/40 and 1/80. Measured (docs/validation.md section 2.21; 2 and 3 round-off
+    members): y_c(3) +0.471 / +0.075 %, v_c,max -1.301 / -0.654 %, c_min +2.521 / +0.674 % (member sd <= 0.016 points).
+    Bounds: the acceptance bounds at 1/80, and each error at 1/80 at most 3/4 of its 1/40 value in size (first order
+    halves it; measured 0.16, 0.50, 0.27). At h = dx y_c(3) goes +0.22 -> -0.02 %, which passes; the wider kernel is
+    needed for the fall to go on to 1/160 (-0.014 %), which is too slow to run here. ~10 minutes of CPU."""
+    e = {}
+    for dx in ("1/40", "1/80"):
+        m, _ = _series("bubble_hysing_tc1.toml", [f"dx={dx}"])
+        e[dx] = bubble_errors(bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]), HYSING_TC1)
+    e80 = e["1/80"]
+    assert abs(e80["err_y_c_3"]) <= 0.01 and abs(e80["err_v_max"]) <= 0.03 and abs(e80["err_c_min"]) <= 0.02, e
+    for key in ("err_y_c_3", "err_v_max", "err_c_min"):
+        assert abs(e80[key]) <= 0.75 * abs(e["1/40"][key]), (key, e)
 
 
 @pytest.mark.slow
