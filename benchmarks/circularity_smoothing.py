@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 from warpsph import metrics  # noqa: E402
 from warpsph.config import load_case  # noqa: E402
 from warpsph.io.run import run_member  # noqa: E402
-from warpsph.plot import read_metrics  # noqa: E402
+from warpsph.plot import PlotError, read_metrics  # noqa: E402
 from warpsph.reference import HYSING_TC1, bubble_summary  # noqa: E402
 
 FACTORS = (3.0, 4.0)
@@ -123,7 +123,10 @@ def main() -> int:
                 window, rest = (float(rest[1]), float(rest[2])), rest[3:]
             except (IndexError, ValueError):
                 sys.exit("circularity_smoothing: --window needs two times T0 T1 before the run folders")
-        score(rest, window)
+        try:
+            score(rest, window)
+        except PlotError as e:  # a folder without metrics.csv: one line, no traceback
+            sys.exit(f"circularity_smoothing: {e}")
         return 0
     if len(sys.argv) > 1 and sys.argv[1] == "--sweep":
         sweep(sys.argv[2:])

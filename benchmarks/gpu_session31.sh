@@ -9,7 +9,8 @@
 # The 1/40 and 0.01 runs of the same settings ran on the CPU. Runs that share the GPU give wall times that are not the
 # code's speed. Set-up: benchmarks/gpu_session30b.sh's three calls; then
 #   DEADLINE=540 bash benchmarks/gpu_session31.sh          (ran on an H200: 273 s)
-#   PART=b DEADLINE=540 bash benchmarks/gpu_session31.sh   (the h = 1.3 dx runs below)
+#   PART=b DEADLINE=520 bash benchmarks/gpu_session31.sh   (the h = 1.3 dx runs below; ran: 231 s)
+#   PART=c DEADLINE=420 bash benchmarks/gpu_session31.sh   (h = 1.2 dx and 1.5 dx; ran: 217 s)
 # Between the two parts, two calls on the same warm machine were typed by hand (each three runs side by side, to t = 3 s):
 #   benchmarks/circularity_smoothing.py --dx 1/40 (member 0), 1/80 (member 1), 1/160 (member 1) --device cuda
 #       --set shifting.form="fickian" --set surface_tension.fringe="extend" --set solver.h_factor=1.3      (118.5 s)
@@ -38,6 +39,17 @@ if [ "${PART:-a}" = b ]; then
   done
   wait
   cd "$W" && tar czf "$OUT/runs_b.tgz" --exclude=checkpoints . && ls -la "$OUT"
+  exit 0
+fi
+if [ "${PART:-a}" = c ]; then
+  # PART=c (the third lease): TC1 at h = 1.2 dx and 1.5 dx, the case's Xu shift, member 0 (1/80 at 1.5 dx ran on the CPU)
+  for spec in 1.2:40 1.2:80 1.2:160 1.5:40 1.5:160; do
+    hf=${spec%:*} dx=${spec#*:}
+    launch "xu${hf/./}_$dx" timeout 400 python3 benchmarks/circularity_smoothing.py --dx "1/$dx" --t-end 3 --device cuda \
+      --out "$W/xu${hf/./}_$dx" --set solver.h_factor="$hf"
+  done
+  wait
+  cd "$W" && tar czf "$OUT/runs_c.tgz" --exclude=checkpoints --exclude=final.npz . && ls -la "$OUT"
   exit 0
 fi
 resume=(); [ -f "$W/tc2_80_fe/resolved.toml" ] && resume=(--resume)

@@ -110,7 +110,7 @@ def test_bubble_survives_steps_at_twice_the_capillary_bound(h_factor, visc, max_
     """Hysing TC1 at dx = 1/40 with cfl 1 and capillary 3, the step set by the viscous bound at 2.2x Brackbill's capillary
     bound sqrt(rho_mean h^3 / (2 pi sigma)), 10x the default step (docs/stability.md section 2.1). At h = dx the viscous
     coefficient at its cap (0.5) gives dt = 0.0167 s; at the case's h = 1.3 dx (since 2026-12-24) both bounds grow (h^2,
-    h^1.5), and visc = 0.433 gives dt = 0.025 s, the same 2.2x (the cap, 0.5, would give 2.5x: a particle then leaves
+    h^1.5), and visc = 0.433 gives dt = 0.025 s, about 2.3x (the cap, 0.5, would give 2.6x: a particle then leaves
     through the side wall at t = 0.97 s). The run stays ordered and without voids and rises as the reference does to
     within the time-step error measured there (y_c(1) +1.9 % against MooNMD at h = dx, +0.2 % with the default steps;
     +0.21 % at 1.3 dx)."""

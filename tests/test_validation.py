@@ -1,4 +1,4 @@
-"""Slow physics validations (`make validate`): the benchmark cases at dx = 1/40 against their references.
+"""Slow physics validations (`make validate`): the benchmark cases against their references (TC1 at 1/40 and 1/80, the rest at one dx).
 
 Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80). TC1 runs at 1/40 and 1/80 with its case's
 h = 1.3 dx (since 2026-12-24, docs/validation.md section 2.21), so that the errors must also fall; TC2 runs at 1/40, where
@@ -35,9 +35,10 @@ def _series(case_file, overrides=()):
 def test_hysing_tc1_errors_fall_from_dx40_to_dx80():
     """TC1 as the case stands (h = 1.3 dx) at 1/40 and 1/80. Measured (docs/validation.md section 2.21; 2 and 3 round-off
     members): y_c(3) +0.471 / +0.075 %, v_c,max -1.301 / -0.654 %, c_min +2.521 / +0.674 % (member sd <= 0.016 points).
-    Bounds: the acceptance bounds at 1/80, and each error at 1/80 at most 3/4 of its 1/40 value in size (first order
-    halves it; measured 0.16, 0.50, 0.27). At h = dx y_c(3) goes +0.22 -> -0.02 %, which passes; the wider kernel is
-    needed for the fall to go on to 1/160 (-0.014 %), which is too slow to run here. ~10 minutes of CPU."""
+    Bounds: the acceptance bounds at 1/80; each error at 1/80 at most 3/4 of its 1/40 value in size (first order halves
+    it; measured 0.16, 0.50, 0.27) and of the same sign, so that it approaches TP2D's value rather than crossing it. At
+    h = dx (+0.22 -> -0.02 % in y_c(3), +2.02 -> -0.27 % in v_c,max) the signs change, which is how the errors there stop
+    falling at 1/160; 1/160 itself is too slow to run here. 16 minutes of CPU (967 s, the other core busy)."""
     e = {}
     for dx in ("1/40", "1/80"):
         m, _ = _series("bubble_hysing_tc1.toml", [f"dx={dx}"])
@@ -45,7 +46,7 @@ def test_hysing_tc1_errors_fall_from_dx40_to_dx80():
     e80 = e["1/80"]
     assert abs(e80["err_y_c_3"]) <= 0.01 and abs(e80["err_v_max"]) <= 0.03 and abs(e80["err_c_min"]) <= 0.02, e
     for key in ("err_y_c_3", "err_v_max", "err_c_min"):
-        assert abs(e80[key]) <= 0.75 * abs(e["1/40"][key]), (key, e)
+        assert abs(e80[key]) <= 0.75 * abs(e["1/40"][key]) and e80[key] * e["1/40"][key] > 0, (key, e)
 
 
 @pytest.mark.slow
