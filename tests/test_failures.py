@@ -140,6 +140,40 @@ def test_sigint_is_recorded_in_the_run_log(tmp_path):
     assert "interrupted at t = " in log and "--resume continues from ckpt_" in log
 
 
+@pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="reads process states from /proc (Linux)")
+def test_a_sweep_point_stops_when_its_parent_dies(tmp_path):
+    """A point of `warpsph sweep` (WARPSPH_EXIT_WITH_PARENT=1) whose parent is killed stops as after Ctrl-C: exit through
+    the interrupt path, run.log says where, its checkpoints stay (a SIGTERMed sweep used to leave its points running)."""
+    out = tmp_path / "run"
+    starter = (  # the parent: starts the run with SIGINT ignored, as a shell without job control would, prints its pid, waits
+        "import os, signal, subprocess, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+        f"p = subprocess.Popen([sys.executable, '-m', 'warpsph', 'run', 'cases/couette.toml', '--dx', '0.0125', '--t-end', '5.0', "
+        f"'--output-every', '0.05', '--quiet', '--no-vtk', '--out', {str(out)!r}], "
+        "env=dict(os.environ, WARPSPH_EXIT_WITH_PARENT='1'), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL); "
+        "print(p.pid, flush=True); time.sleep(600)")
+    parent = subprocess.Popen([sys.executable, "-c", starter], cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    deadline = time.time() + 300
+    while time.time() < deadline and not (out / "checkpoints").is_dir():
+        time.sleep(0.05)
+    assert (out / "checkpoints").is_dir(), "the run wrote no checkpoint"
+    parent.kill()
+    parent.wait()
+
+    def alive(pid):
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] not in ("Z", "X")
+        except FileNotFoundError:
+            return False
+
+    deadline = time.time() + 60
+    while time.time() < deadline and alive(child):
+        time.sleep(0.1)
+    assert not alive(child), "the run went on after its parent died"
+    log = (out / "run.log").read_text()
+    assert "is gone: stopping" in log and "interrupted at t = " in log, log[-2000:]
+
+
 @pytest.mark.parametrize("sets", [["solver.divergence=\"compatible\""],
                                   ["solver.density_relaxation_form=\"position\"", "solver.density_relaxation=0.05"]],
                          ids=["compatible", "position"])

@@ -93,8 +93,35 @@ def _setup_logging(quiet: bool) -> None:
     logger.propagate = False
 
 
+EXIT_WITH_PARENT = "WARPSPH_EXIT_WITH_PARENT"  # set by warpsph sweep for its points
+
+
+def _exit_with_parent() -> None:
+    """A point of `warpsph sweep` (the environment variable EXIT_WITH_PARENT is "1") stops as Ctrl-C stops a run (its
+    checkpoints stay, exit 130) once the process that started it is gone: a sweep killed with its workers leaves no run
+    behind computing for nobody. Polls the parent's pid once a second."""
+    import _thread
+    import signal
+    import threading
+    import time
+
+    parent = os.getppid()
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # a worker may start its children with SIGINT ignored
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        log.warning("the process that started this run (pid %d) is gone: stopping", parent)
+        _thread.interrupt_main()
+
+    threading.Thread(target=watch, name="warpsph-exit-with-parent", daemon=True).start()
+
+
 def cmd_run(args) -> int:
     from .config import CaseError, load_case
+
+    if os.environ.get(EXIT_WITH_PARENT) == "1":
+        _exit_with_parent()
 
     overrides = list(args.set)
     if args.dx is not None:

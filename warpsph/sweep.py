@@ -6,7 +6,8 @@ in its own process, so it is validated, resumable and writes the usual run folde
 sized to the machine by default (one single-threaded worker per core for CPU points, one per GPU for
 CUDA points), or the cluster at ``--scheduler ADDRESS``. Without Dask installed the points run one
 after another in this process (and the sweep says so). A finished point (its ``final.npz`` exists)
-is skipped; a failed point is recorded with its error and does not stop the others. Points run off
+is skipped; a failed point is recorded with its error and does not stop the others. A point whose worker dies (the
+sweep killed) stops as after Ctrl-C and resumes in the next sweep (``cli._exit_with_parent``). Points run off
 the CPU get ``_device=<device>`` in their folder name, and rows already in ``DIR/sweep.csv`` for points
 not in this invocation are kept: running the same grid with ``--device cpu`` and then ``--device cuda``
 into one folder gives one table and one chart with both devices.
@@ -111,7 +112,8 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
         args.append("--resume")
     elif outp.is_dir() and any(outp.iterdir()):
         args.append("--overwrite")
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    # the point stops (checkpoints kept) when its worker dies, e.g. when the sweep is killed (cli._exit_with_parent)
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", WARPSPH_EXIT_WITH_PARENT="1")
     t0 = time.perf_counter()
     r = subprocess.run(args, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
