@@ -15,7 +15,8 @@
 #   benchmarks/circularity_smoothing.py --dx 1/40 (member 0), 1/80 (member 1), 1/160 (member 1) --device cuda
 #       --set shifting.form="fickian" --set surface_tension.fringe="extend" --set solver.h_factor=1.3      (118.5 s)
 #   benchmarks/circularity_smoothing.py --dx 1/40, 1/80, 1/160 (member 0) --device cuda --set solver.h_factor=1.3   (136.8 s)
-# Their files are in benchmarks/results/gpu_2026-12-24b/ (fe13_*: Fickian + extend at h = 1.3 dx; xu13_*: the case's Xu shift).
+# Their files are in benchmarks/results/gpu_2026-12-24b/ (fe13_*: Fickian + extend at h = 1.3 dx; xu13_*: the case's Xu shift;
+# renamed there from this script's h13_*_fe and xh13_*).
 # Everything comes back as $OUT/runs.tgz (metrics.csv, resolved.toml, run.log, stdout; RT's last VTK frame and run.pvd);
 # a run that did not finish leaves its checkpoints in /root/runs for a resume in the next call on the same machine.
 . "$(dirname "$0")/gpu_stage.sh"

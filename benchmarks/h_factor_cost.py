@@ -1,4 +1,4 @@
-"""The cost of a wider kernel: time per step and steps per simulated second of one case at several solver.h_factor.
+"""The cost of a wider kernel: time per step and the number of steps of one case at several solver.h_factor.
 
     python benchmarks/h_factor_cost.py [--case cases/bubble_hysing_tc1.toml] [--dx 1/40] [--h 1.0 1.3] [--t0 0.1] [--t1 0.6]
         [--repeats 2] [--device cpu]
@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsph.config import load_case  # noqa: E402
+from warpsph.config import CaseError, load_case  # noqa: E402
 from warpsph.simulation import Simulation  # noqa: E402
 
 
@@ -33,7 +33,11 @@ def main() -> int:
     a = ap.parse_args()
     for rep in range(a.repeats):
         for hf in a.h:
-            sim = Simulation(load_case(a.case, [f"dx={a.dx}", f"t_end={a.t1}", f"solver.h_factor={hf}"]), a.device)
+            try:
+                case = load_case(a.case, [f"dx={a.dx}", f"t_end={a.t1}", f"solver.h_factor={hf}"])
+            except CaseError as e:
+                sys.exit(f"h_factor_cost: {e}")
+            sim = Simulation(case, a.device)
             sim.advance_to(a.t0)
             s0, w0 = sim.steps, time.perf_counter()
             sim.advance_to(a.t1)

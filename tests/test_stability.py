@@ -107,8 +107,8 @@ def test_a_void_warns_then_stops(caplog):
 
 @pytest.mark.parametrize("h_factor, visc, max_steps", [(1.0, 0.5, 61), (1.3, 0.433, 41)])
 def test_bubble_survives_steps_at_twice_the_capillary_bound(h_factor, visc, max_steps):
-    """Hysing TC1 at dx = 1/40 with cfl 1 and capillary 3, the step set by the viscous bound at 2.2x Brackbill's capillary
-    bound sqrt(rho_mean h^3 / (2 pi sigma)), 10x the default step (docs/stability.md section 2.1). At h = dx the viscous
+    """Hysing TC1 at dx = 1/40 with cfl 1 and capillary 3, the step set by the viscous bound at about 2.2-2.3x Brackbill's
+    capillary bound sqrt(rho_mean h^3 / (2 pi sigma)), 10x the default step (docs/stability.md section 2.1). At h = dx the viscous
     coefficient at its cap (0.5) gives dt = 0.0167 s; at the case's h = 1.3 dx (since 2026-12-24) both bounds grow (h^2,
     h^1.5), and visc = 0.433 gives dt = 0.025 s, about 2.3x (the cap, 0.5, would give 2.6x: a particle then leaves
     through the side wall at t = 0.97 s). The run stays ordered and without voids and rises as the reference does to

@@ -112,8 +112,10 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
         args.append("--resume")
     elif outp.is_dir() and any(outp.iterdir()):
         args.append("--overwrite")
+    from .cli import EXIT_WITH_PARENT
+
     # the point stops (checkpoints kept) when its worker dies, e.g. when the sweep is killed (cli._exit_with_parent)
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", WARPSPH_EXIT_WITH_PARENT="1")
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", **{EXIT_WITH_PARENT: "1"})
     t0 = time.perf_counter()
     r = subprocess.run(args, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
