@@ -1,6 +1,6 @@
 """Command line: ``warpsph run|info|render|plot`` (``python -m warpsph``).
 
-Exit status: 0 success, 2 bad input or usage, 3 the simulation failed, 130 interrupted.
+Exit status: 0 success, 2 bad input or usage, 3 the simulation failed (for a sweep: a point failed), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -12,6 +12,20 @@ import logging.handlers
 import os
 import sys
 from pathlib import Path
+
+import numpy as np
+import pyamg
+import warp as wp
+
+from .case.load import load_case
+from .errors import CaseError, OutputError, PlotError, RenderError, SimulationError, SweepError
+from .output.folder import RunWriter
+from .output.progress import Progress
+from .post.plot import plot_compare, plot_run
+from .post.render import render_run
+from .simulation import Simulation
+from .sweep import EXIT_WITH_PARENT, sweep
+from .version import __version__
 
 EXIT_OK, EXIT_USAGE, EXIT_FAILED = 0, 2, 3
 log = logging.getLogger("warpsph")
@@ -93,9 +107,6 @@ def _setup_logging(quiet: bool) -> None:
     logger.propagate = False
 
 
-EXIT_WITH_PARENT = "WARPSPH_EXIT_WITH_PARENT"  # set by warpsph sweep for its points
-
-
 def _exit_with_parent() -> None:
     """A point of `warpsph sweep` (the environment variable EXIT_WITH_PARENT is "1") stops as Ctrl-C stops a run (its
     checkpoints stay, exit 130) once the process that started it is gone: a sweep killed with its workers leaves no run
@@ -118,8 +129,6 @@ def _exit_with_parent() -> None:
 
 
 def cmd_run(args) -> int:
-    from .config import CaseError, load_case
-
     if os.environ.get(EXIT_WITH_PARENT) == "1":
         _exit_with_parent()
 
@@ -153,11 +162,6 @@ def cmd_run(args) -> int:
 
 
 def _run(args, case, early) -> int:
-    from .config import CaseError
-    from .io.run import OutputError, RunWriter
-    from .progress import Progress
-    from .simulation import Simulation, SimulationError
-
     if case.output.png and args.no_vtk:  # the case asks for images, this run for no frames (warpsph sweep's points)
         log.warning("output.png: no PNG images with --no-vtk (they are rendered from the VTK frames)")
         case = dataclasses.replace(case, output=dataclasses.replace(case.output, png=False))
@@ -169,8 +173,6 @@ def _run(args, case, early) -> int:
     writer = RunWriter(out, case, args.device, resume=args.resume, overwrite=args.overwrite, vtk=False if args.no_vtk else None)
     try:
         writer.check_folder()
-        import warp as wp
-
         sim = Simulation(case, device=args.device)
     except (OutputError, CaseError, ValueError) as e:
         where = f"{case.source}: " if isinstance(e, CaseError) and case.source and not str(e).startswith(case.source) else ""
@@ -214,15 +216,12 @@ def _run(args, case, early) -> int:
     progress.close()
     writer.finish(sim)
     if case.output.png:
-        from .render import RenderError, render_run
-
         try:
             for path in render_run(out, every=args.png_every):
                 log.info("wrote %s", path)
         except RenderError as e:
             log.warning("no PNG images: %s", e)
-    # a resumed run (--resume always restores a checkpoint) gives its total, which warpsph sweep reads; before 2026-12-24 the
-    # total was left out when the pieces before took under 0.05 s
+    # a resumed run (--resume always restores a checkpoint) gives its total, which warpsph sweep reads
     before = f" ({summary.wall_total_s:.1f} s with the pieces before the resume)" if args.resume else ""
     log.info("done: %d steps to t = %g s in %.1f s on %s%s; outputs in %s", summary.steps, summary.t, summary.wall_s, summary.device,
              before, out)
@@ -231,12 +230,6 @@ def _run(args, case, early) -> int:
 
 
 def cmd_info(args) -> int:
-    import numpy as np
-    import pyamg
-    import warp as wp
-
-    from . import __version__
-
     wp.init()
     print(f"warpsph {__version__}")
     print(f"warp    {wp.__version__}")
@@ -253,8 +246,6 @@ def cmd_info(args) -> int:
 
 
 def cmd_render(args) -> int:
-    from .render import RenderError, render_run
-
     try:
         if args.every < 1:
             raise RenderError(f"--every {args.every}: must be >= 1")
@@ -268,8 +259,6 @@ def cmd_render(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .plot import PlotError, plot_compare, plot_run
-
     try:
         if len(args.run_dir) == 1:
             paths = plot_run(Path(args.run_dir[0]))
@@ -285,20 +274,21 @@ def cmd_plot(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import SweepError, sweep
-
     try:
         fixed = [s for s in args.set if "=" in s]
         if len(fixed) < len(args.set):
             raise SweepError(f"--set {next(s for s in args.set if '=' not in s)}: expected KEY=VALUE")
         # each --set is a grid key with one value: it then names the point folders and is a column of sweep.csv, so a
         # finished point of the same folder run without it is not taken for one run with it
-        path = sweep(args.case, Path(args.out), args.grid, device=args.device, scheduler=args.scheduler, workers=args.workers,
-                     fixed_items=tuple(fixed))
+        result = sweep(args.case, Path(args.out), args.grid, device=args.device, scheduler=args.scheduler, workers=args.workers,
+                       fixed_items=tuple(fixed))
     except SweepError as e:
         print(f"warpsph: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    print(path)
+    print(result.csv_path)
+    if result.failed:
+        print(f"warpsph: {len(result.failed)} sweep point(s) failed: " + "; ".join(result.failed), file=sys.stderr)
+        return EXIT_FAILED
     return EXIT_OK
 
 

@@ -8,14 +8,15 @@ from __future__ import annotations
 import numpy as np
 import warp as wp
 
-from .analytic import couette_antisymmetric
-from .kernels import w_quintic
-from .viscosity import compute_velocity_gradient
+from .errors import SimulationError
+from .reference.analytic import couette_antisymmetric
+from .sph.kernel import w_quintic
+from .sph.viscosity import compute_velocity_gradient
 
 
 def kinetic_energy(sim, f) -> dict[str, float]:
     fl = f["tag"] == 0
-    m = sim.host_mass[fl]
+    m = sim.scheme.host_mass[fl]
     v2 = np.sum(f["v"][fl] ** 2, axis=1)
     return {"kinetic_energy": float(0.5 * np.sum(m * v2))}
 
@@ -42,7 +43,7 @@ def _light_phase_volumes(sim, f) -> tuple[int, np.ndarray, np.ndarray]:
     """(k, mask, volumes): the bubble phase (``_light_phase``), its fluid particles in the frame f, their volumes m / rho0."""
     k = _light_phase(sim.case)
     sel = (f["tag"] == 0) & (f["phase"] == k)
-    return k, sel, sim.host_mass[sel] / sim.case.phases[k].rho0
+    return k, sel, sim.scheme.host_mass[sel] / sim.case.phases[k].rho0
 
 
 def _light_phase(case) -> int:
@@ -138,7 +139,7 @@ def bubble(sim, f) -> dict[str, float]:
     y_c, v_c: bubble-volume averages of y and v_y (particle volumes m / rho0, equal within a phase);
     bubble_area: the sum of those volumes (fixed by construction: particles keep their mass and phase);
     bubble_volume: the sum of 1 / Theta (= m / rho, seed Eq. 26) at the frame's positions, which shows the phase
-    expanding or being compressed (docs/stability.md section 11);
+    expanding or being compressed (docs/limits.md);
     circularity: perimeter of the area-equivalent circle / perimeter of the bubble, both from the 0.5
     contour of the colour smoothed at CONTOUR_H_FACTOR * h (``colour_contour``, ``circularity_of``).
     """
@@ -146,7 +147,7 @@ def bubble(sim, f) -> dict[str, float]:
     area = float(vol.sum())
     yc = float(np.sum(vol * f["x"][sel, 1]) / area)
     vc = float(np.sum(vol * f["v"][sel, 1]) / area)
-    theta = sim.theta.numpy()[sel].astype(np.float64)  # at the frame's positions (frame_fields refreshed it)
+    theta = sim.scheme.theta.numpy()[sel].astype(np.float64)  # at the frame's positions (frame_fields refreshed it)
     return {"y_c": yc, "v_c": vc, "circularity": bubble_circularity(sim, f, k), "bubble_area": area,
             "bubble_volume": float(np.sum(1.0 / theta))}
 
@@ -192,7 +193,7 @@ def closest_pair(x: np.ndarray) -> float:
 def disorder(sim, f) -> dict[str, float]:
     """Particle disorder: min pair distance / dx and the spread (std / mean) of the number density (at the current
     positions: evaluate's frame_fields recomputed it)."""
-    theta = sim.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
+    theta = sim.scheme.theta.numpy()[: sim.state.fluid_count].astype(np.float64)
     return {"min_pair_dx": closest_pair(f["x"][f["tag"] == 0]) / sim.case.dx, "theta_spread": float(theta.std() / theta.mean())}
 
 
@@ -205,13 +206,14 @@ def compressive(sim, f=None) -> dict[str, float]:
     An incompressible flow keeps div_share small (measured at the end of runs: 0.02 for the Taylor-Green vortex at 50
     across, 0.07 for Hysing TC1 at 1/40, 0.02 for a lid-driven cavity). Near 1 the projection is not holding the flow
     incompressible: layers of fluid moving up and down as wholes, as in the stably stratified layers of
-    docs/stability.md section 10. Simulation.check_compressive warns on it. (The neighbours and the number density are at
+    docs/limits.md. health.RunHealth.check_compressive warns on it. (The neighbours and the number density are at
     the current positions: the frame_fields f were made after a refresh, and a call without f refreshes here.)"""
+    sch = sim.scheme
     if f is None:
-        sim.refresh_diagnostics()
-    s, nf, nl = sim.state, sim.state.fluid_count, sim.neighbors
+        sch.refresh()
+    s, nf, nl = sch.state, sch.state.fluid_count, sch.neighbors
     grad = wp.zeros(nf, dtype=wp.mat22, device=sim.device)  # the difference-form grad u over fluid neighbours (the PPE source's)
-    wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.x, s.v, sim.theta, s.tag, nl.start, nl.nbr, sim.params],
+    wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.x, s.v, sch.theta, s.tag, nl.start, nl.nbr, sch.params],
               outputs=[grad], device=sim.device)
     x = s.x.numpy()[:nf]
     d = sim.case.domain
@@ -226,10 +228,10 @@ def compressive(sim, f=None) -> dict[str, float]:
         out = {"div_share": float("nan"), "div_strain": float("nan")}
     else:
         rms_div, rms_grad = np.sqrt(np.mean(dv ** 2)), np.sqrt(np.mean(g2))
-        limits = sim.stepper.limits(sim.u_max)  # the step's bound, not the last step landed on the output time
+        limits = sim.limits.limits(sim.u_max)  # the step's bound, not the last step landed on the output time
         dt = min(limits.values()) if limits else (sim.last_report.dt if sim.last_report is not None else 0.0)
         out = {"div_share": float(rms_div / rms_grad) if rms_grad > 0 else 0.0, "div_strain": float(rms_div * dt)}
-    sim.last_compressive = ((sim.steps, sim.t), out)  # Simulation.check_compressive reuses it at the same output
+    sim.last_compressive = ((sim.steps, sim.t), out)  # health.RunHealth.check_compressive reuses it at the same output
     return out
 
 
@@ -237,13 +239,13 @@ def net_flux(sim, f) -> dict[str, float]:
     """The fluid's volume-averaged velocity sum_a V_a u_a / sum_a V_a [m/s] (V_a = m_a / rho0 of its phase).
 
     In a box closed by walls in a direction an incompressible flow has none (the volume flux through any horizontal
-    line is zero), so its value there is an error of the discretisation (docs/validation.md section 2.7): the PPE's
+    line is zero), so its value there is an error of the discretisation (docs/limits.md): the PPE's
     difference-form divergence does not sum to a boundary flux. The bubble-volume average v_c carries it.
     """
     fl = f["tag"] == 0
     ph = f["phase"][fl]
     rho0 = np.array([p.rho0 for p in sim.case.phases])[ph]
-    vol = sim.host_mass[fl] / rho0
+    vol = sim.scheme.host_mass[fl] / rho0
     mean = (vol[:, None] * f["v"][fl]).sum(axis=0) / vol.sum()
     return {"flux_x": float(mean[0]), "flux_y": float(mean[1])}
 
@@ -260,8 +262,6 @@ def velocity_error(sim, f) -> dict[str, float]:
     u = np.stack([e(x=x[:, 0], y=x[:, 1], t=sim.t) for e in ex], axis=1)
     bad = ~np.isfinite(u)
     if np.any(bad):  # a bad reference stops the run (exit 3, logged) rather than writing inf into metrics.csv
-        from .simulation import SimulationError
-
         k, j = np.argwhere(bad)[0]
         raise SimulationError(f"exact_velocity[{j}]: not finite at x = {x[k, 0]:g}, y = {x[k, 1]:g} m, t = {sim.t:g} s")
     err = np.linalg.norm(f["v"][fl] - u, axis=1)

@@ -6,8 +6,9 @@ in its own process, so it is validated, resumable and writes the usual run folde
 sized to the machine by default (one single-threaded worker per core for CPU points, one per GPU for
 CUDA points), or the cluster at ``--scheduler ADDRESS``. Without Dask installed the points run one
 after another in this process (and the sweep says so). A finished point (its ``final.npz`` exists)
-is skipped; a failed point is recorded with its error and does not stop the others. A point whose worker dies (the
-sweep killed) stops as after Ctrl-C and resumes in the next sweep (``cli._exit_with_parent``). Points run off
+is skipped; a failed point is recorded with its error and does not stop the others, and the sweep then exits 3 naming
+the failed points. A point whose worker dies (the sweep killed) stops as after Ctrl-C and resumes in the next sweep
+(``cli._exit_with_parent``). Points run off
 the CPU get ``_device=<device>`` in their folder name, and rows already in ``DIR/sweep.csv`` for points
 not in this invocation are kept: running the same grid with ``--device cpu`` and then ``--device cuda``
 into one folder gives one table and one chart with both devices.
@@ -26,17 +27,22 @@ import re
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .config import CaseError, load_case, parse_override
+from .case.load import load_case, parse_override
+from .errors import CaseError, SweepError
+from .output.read import read_metrics, read_resolved
+from .reference.scenes import scene_reference
+from .reference.scores import hysing_scores
+from .reference.tables import layzer_tip
 
 log = logging.getLogger("warpsph")
 
 
-class SweepError(RuntimeError):
-    """Bad sweep input (one line)."""
+EXIT_WITH_PARENT = "WARPSPH_EXIT_WITH_PARENT"  # set for a point's `warpsph run`: it stops when its worker is gone (cli)
 
 
 def _split_values(text: str) -> list[str]:
@@ -112,8 +118,6 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
         args.append("--resume")
     elif outp.is_dir() and any(outp.iterdir()):
         args.append("--overwrite")
-    from .cli import EXIT_WITH_PARENT
-
     # the point stops (checkpoints kept) when its worker dies, e.g. when the sweep is killed (cli._exit_with_parent)
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", **{EXIT_WITH_PARENT: "1"})
     t0 = time.perf_counter()
@@ -136,9 +140,6 @@ def _toml(v) -> str:
 
 def headline_errors(run_dir: Path) -> dict[str, float]:
     """The case's headline errors against its reference, from its metrics.csv."""
-    from .plot import read_metrics, read_resolved, scene_reference
-    from .reference import hysing_scores, layzer_tip
-
     m = read_metrics(run_dir)
     res = read_resolved(run_dir)
     out: dict[str, float] = {}
@@ -198,10 +199,15 @@ def point_device(device: str, i: int) -> str:
     return f"cuda:{i % n}" if n > 1 else device
 
 
-def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", scheduler: str | None = None,
-          workers: int | None = None, fixed_items: tuple[str, ...] = ()) -> Path:
-    """fixed_items: KEY=VALUE (warpsph sweep --set), each a grid key of one value (it names the point folders and is a column
-    of sweep.csv)."""
+@dataclass
+class SweepResult:
+    csv_path: Path  # sweep.csv
+    failed: list[str]  # the folders of this invocation's points that did not finish, with their errors
+
+
+def _points(case: str, grid_items: list[str], fixed_items: tuple[str, ...]) -> list[dict]:
+    """The Cartesian product of the grid (the --set keys first, each a grid key of one value), every point checked as a
+    case before anything runs."""
     fixed = parse_grid(list(fixed_items), "--set")
     for (key, values), item in zip(fixed, fixed_items):
         if len(values) > 1:
@@ -209,12 +215,70 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
     grid = fixed + parse_grid(grid_items, taken=tuple(k for k, _ in fixed))
     keys = [k for k, _ in grid]
     points = [dict(zip(keys, combo)) for combo in itertools.product(*[v for _, v in grid])]
-    # validate every point before anything runs
     for p in points:
         try:
             load_case(case, [f"{k}={_toml(v)}" for k, v in p.items()])
         except CaseError as e:
             raise SweepError(f"point {point_name(p)}: {e}") from None
+    return points
+
+
+def _run_points(case: str, todo: list[tuple[dict, Path]], device: str, scheduler: str | None, workers: int | None) -> list[dict]:
+    """Run the points on Dask (or one after another without it); a point that fails is recorded and the others go on."""
+    client = make_client(scheduler, workers, device)
+    if client is None:
+        log.info("sweep: dask is not installed (pip install 'warpsph[cluster]'); running %d points one after another", len(todo))
+        return [run_point(case, p, str(d), device) for p, d in todo]
+    log.info("sweep: %d points on %s", len(todo), client)
+    futs = [client.submit(run_point, case, p, str(d), point_device(device, i), pure=False) for i, (p, d) in enumerate(todo)]
+    records = []
+    for (p, d), fut in zip(todo, futs):
+        try:
+            records.append(fut.result())
+        except Exception as e:  # a worker died: record it, go on
+            records.append({"params": p, "out": str(d), "device": device, "returncode": -1, "wall_s": float("nan"), "error": str(e)})
+    client.close()
+    return records
+
+
+def _row(rec: dict) -> dict:
+    """A point's row of sweep.csv: its parameters, device, status, wall time, particles, steps and headline errors."""
+    row = dict(rec["params"])
+    d = Path(rec["out"])
+    ok = rec["returncode"] == 0
+    row.update({"point": d.name, "device": rec["device"], "status": "ok" if ok else "failed",
+                "wall_s": _logged_wall(d) if ok else rec["wall_s"], "error": rec.get("error", "")})
+    if ok:
+        row.update(_final_info(d))
+        try:
+            row.update(headline_errors(d))
+        except Exception as e:  # metrics without a reference
+            row["error"] = f"no headline errors: {e}"
+    return row
+
+
+def _write_table(csv_path: Path, rows: list[dict]) -> None:
+    """sweep.csv: these rows, and the rows of earlier sweeps into this folder (other grids or devices)."""
+    done = {r["point"] for r in rows}
+    if csv_path.is_file():
+        with open(csv_path, newline="") as f:
+            rows = rows + [r for r in csv.DictReader(f) if r.get("point") and r["point"] not in done]
+    keys_all: list[str] = []
+    for r in rows:
+        keys_all += [k for k in r if k not in keys_all]
+    tmp = csv_path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys_all, restval="")
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, csv_path)
+
+
+def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", scheduler: str | None = None,
+          workers: int | None = None, fixed_items: tuple[str, ...] = ()) -> SweepResult:
+    """Run every point of the grid not yet finished in ``out`` and write sweep.csv. fixed_items: KEY=VALUE
+    (warpsph sweep --set), each a grid key of one value (it names the point folders and is a column of sweep.csv)."""
+    points = _points(case, grid_items, fixed_items)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     todo, records = [], []
@@ -222,54 +286,15 @@ def sweep(case: str, out: Path, grid_items: list[str], device: str = "cpu", sche
         d = out / point_folder(p, device)
         if (d / "final.npz").is_file():
             log.info("sweep: %s is complete, skipped", d.name)
-            records.append({"params": p, "out": str(d), "device": device, "returncode": 0, "wall_s": _logged_wall(d), "skipped": True})
+            records.append({"params": p, "out": str(d), "device": device, "returncode": 0, "wall_s": _logged_wall(d)})
         else:
             todo.append((p, d))
-    client = make_client(scheduler, workers, device) if todo else None
-    if todo and client is None:
-        log.info("sweep: dask is not installed (pip install 'warpsph[cluster]'); running %d points one after another", len(todo))
-        for p, d in todo:
-            records.append(run_point(case, p, str(d), device))
-    elif todo:
-        log.info("sweep: %d points on %s", len(todo), client)
-        futs = [client.submit(run_point, case, p, str(d), point_device(device, i), pure=False) for i, (p, d) in enumerate(todo)]
-        for fut in futs:
-            try:
-                records.append(fut.result())
-            except Exception as e:  # a worker died: record it, go on
-                records.append({"params": {}, "out": "", "device": device, "returncode": -1, "wall_s": float("nan"), "error": str(e)})
-        client.close()
-    rows = []
-    for rec in records:
-        row = dict(rec["params"])
-        d = Path(rec["out"]) if rec["out"] else None
-        row.update({"point": d.name if d else "", "device": rec["device"], "status": "ok" if rec["returncode"] == 0 else "failed",
-                    "wall_s": _logged_wall(d) if d and rec["returncode"] == 0 else rec["wall_s"], "error": rec.get("error", "")})
-        if d is not None and rec["returncode"] == 0:
-            row.update(_final_info(d))
-            try:
-                row.update(headline_errors(d))
-            except Exception as e:  # metrics without a reference
-                row["error"] = f"no headline errors: {e}"
-        rows.append(row)
-    # rows of earlier sweeps into this folder (other grids or devices) stay in sweep.csv
-    done = {r["point"] for r in rows}
-    csv_path = out / "sweep.csv"
-    if csv_path.is_file():
-        with open(csv_path, newline="") as f:
-            rows += [r for r in csv.DictReader(f) if r.get("point") and r["point"] not in done]
-    keys_all: list[str] = []
-    for r in rows:
-        for k in r:
-            if k not in keys_all:
-                keys_all.append(k)
-    tmp = csv_path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys_all, restval="")
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, csv_path)
-    return csv_path
+    if todo:
+        records += _run_points(case, todo, device, scheduler, workers)
+    rows = [_row(rec) for rec in records]
+    _write_table(out / "sweep.csv", rows)
+    failed = [f"{r['point']} ({r['error']})" for r in rows if r["status"] != "ok"]
+    return SweepResult(out / "sweep.csv", failed)
 
 
 def _logged_wall(run_dir: Path | None) -> float:
@@ -284,70 +309,3 @@ def _logged_wall(run_dir: Path | None) -> float:
         return float("nan")
     piece, total = hits[-1]
     return float(total or piece)
-
-
-def plot_sweep(sweep_dir: Path) -> list[Path]:
-    """Speed-accuracy chart (error vs wall time, log-log, marker per device, joined by resolution) and convergence plot."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    with open(Path(sweep_dir) / "sweep.csv") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("status") == "ok"]
-    if not rows:
-        from .plot import PlotError
-
-        raise PlotError(f"{sweep_dir}: sweep.csv has no finished point")
-    err_keys = [k for k in ("couette_linf", "velocity_linf_rel", "velocity_l1_rel", "err_y_c_3", "err_v_max", "err_c_min")
-                if rows[0].get(k) not in (None, "")]
-    if not err_keys:
-        err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
-    if not err_keys:
-        from .plot import PlotError
-
-        raise PlotError(f"{sweep_dir}: sweep.csv has no error against a reference to chart (the scene has no reference data); "
-                        "its metrics are in each point's metrics.csv (warpsph plot POINT_DIR)")
-    # the grid's keys are sweep.csv's columns before "point": points that differ in a key other than dx get lines of their own
-    cols = list(rows[0])
-    others = [k for k in cols[: cols.index("point")] if k != "dx"] if "point" in cols else []
-    groups = sorted({tuple(r[k] for k in others) for r in rows})
-    out = []
-    markers = {"cpu": "o", "cuda": "s"}
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    ci = 0
-    for key in err_keys:
-        for grp in groups:
-            colour = f"C{ci % 10}"
-            ci += 1
-            tag = key + (" [" + ", ".join(f"{k}={v}" for k, v in zip(others, grp)) + "]" if len(groups) > 1 else "")
-            have = [r for r in rows if r.get(key) not in ("", None) and tuple(r[k] for k in others) == grp]
-            for dev in sorted({r["device"] for r in have}):
-                rr = sorted([r for r in have if r["device"] == dev], key=lambda r: -float(r.get("dx", 0) or 0))
-                mk = markers.get(dev.split(":")[0], "^")
-                axes[0].loglog([float(r["wall_s"]) for r in rr], [abs(float(r[key])) for r in rr], mk + "-", color=colour,
-                               label=f"{tag} ({dev})")
-            # convergence: every device's points of a key on one line (the resolution decides the error, not the device)
-            if have and "dx" in have[0]:
-                rr = sorted(have, key=lambda r: -float(r["dx"]))
-                dxs = [float(r["dx"]) for r in rr]
-                e = [abs(float(r[key])) for r in rr]
-                label = tag
-                if len(rr) >= 2 and e[0] > 0 and e[-1] > 0 and dxs[0] != dxs[-1]:
-                    label += f", order {math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]):.2f} (first to last)"
-                axes[1].loglog(dxs, e, "-", color=colour, label=label)
-                for r, x_, y_ in zip(rr, dxs, e):
-                    axes[1].loglog([x_], [y_], markers.get(r["device"].split(":")[0], "^"), color=colour)
-    axes[0].set_xlabel("wall time [s]")
-    axes[0].set_ylabel("|error| (relative)")
-    axes[0].set_title("speed vs accuracy")
-    axes[1].set_xlabel("dx [m]")
-    axes[1].set_title("convergence (o CPU, s CUDA)")
-    for ax in axes:
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
-    p = Path(sweep_dir) / "speed_accuracy.png"
-    fig.savefig(p, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    out.append(p)
-    return out

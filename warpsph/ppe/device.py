@@ -2,8 +2,7 @@
 
 The hierarchy (Ruge-Stuben prolongators P_k, R_k = P_k^T and Galerkin operators A_k) is built by
 pyamg on the host from one step's matrix and uploaded once; later steps keep P, R and the coarse
-operators and only swap in the new fine matrix (the same reuse rule as solve.py: rebuild when the
-iterations grow). The V-cycle runs on the device: damped-Jacobi smoothing (parallel, unlike
+operators and only swap in the new fine matrix (the same reuse rule as host.py: system.needs_rebuild). The V-cycle runs on the device: damped-Jacobi smoothing (parallel, unlike
 Gauss-Seidel), restriction and prolongation as sparse products, and the coarsest level by a dense
 pseudo-inverse (the Neumann null space lives there).
 
@@ -18,8 +17,9 @@ ELL copy, diagonal, CG with the V-cycle, the true residual, the pressure gauge) 
 once per hierarchy into a CUDA graph and replayed every step: per step one graph launch and one small
 read of four statistics after it (the assembler reads back nnz and the widest row) instead of ~80 kernel launches per iteration
 and a host read of the loop flags (two per iteration when run eagerly). The graph is
-recaptured when the hierarchy is rebuilt or any array it uses is reallocated. ``graph = False``
-runs the same code eagerly (the loop condition is then read on the host every iteration).
+recaptured when the hierarchy is rebuilt or any array it uses is reallocated. On the CPU (``graph = False``) the same
+code runs eagerly (the loop condition is then read on the host every iteration); a failed capture on CUDA falls back to
+that with a warning.
 """
 
 from __future__ import annotations
@@ -33,6 +33,9 @@ import numpy as np
 import pyamg
 import scipy.sparse as sp
 import warp as wp
+
+from .host import HostPressureSolver
+from .system import SolveReport, csr_from_system, needs_rebuild
 
 log = logging.getLogger("warpsph")
 
@@ -365,14 +368,11 @@ class DeviceAMG:
 class DevicePressureSolver:
     """The PPE solved on the matrix's device (used for CUDA runs): AMG-PCG, hierarchy reuse, optionally one graph."""
 
-    def __init__(self, n: int, device, tol: float, maxiter: int, rebuild_factor: float, rebuild_every: int, graph: bool = True):
+    def __init__(self, n: int, device, tol: float, maxiter: int, graph: bool = True):
         self.device = device
         self.n = n
         self.tol = tol
         self.maxiter = maxiter
-        self.rebuild_factor = rebuild_factor
-        self.rebuild_every = rebuild_every
-        self.rebuild_slack = 5
         self.use_graph = graph
         self.graph = None
         self.graph_key = None
@@ -392,16 +392,16 @@ class DevicePressureSolver:
         self.fine = DeviceMatrix(n, 0)  # ELL copy of the assembled CSR matrix (grown as needed)
 
     def reset(self) -> None:
+        """Drop the hierarchy (and its graph); the warm start stays."""
         self.amg = None
         self.fresh = None
         self.graph = None
 
-    def _needs_rebuild(self) -> bool:
-        if self.amg is None or self.steps_since_build >= self.rebuild_every:
-            return True
-        if self.fresh is None:
-            return False
-        return self.last > max(self.rebuild_factor * self.fresh, self.fresh + self.rebuild_slack)
+    def warm_start(self) -> np.ndarray:
+        return self.p.numpy()
+
+    def set_warm_start(self, p: np.ndarray) -> None:
+        self.p.assign(np.asarray(p, dtype=np.float64))
 
     def _fit_fine(self, system) -> None:
         """Make the ELL buffer wide enough for this step's rows (the assembler read back the widest row)."""
@@ -415,8 +415,6 @@ class DevicePressureSolver:
             self.graph = None
 
     def _build(self, system) -> None:
-        from .solve import csr_from_system
-
         A_host, _ = csr_from_system(system)
         self.amg = DeviceAMG(sp.csr_matrix(A_host, copy=True), self.device, self.fine)
         self.steps_since_build = 0
@@ -468,7 +466,7 @@ class DevicePressureSolver:
         wp.launch(pack_stats, dim=1, inputs=[self.it, self.rr, self.bb, self.broke], outputs=[self.stats], device=dev)
 
     def _gauge(self, theta, p_out):
-        """Shift p to zero volume-weighted mean and write the float32 pressure (solve.py's gauge)."""
+        """Shift p to zero volume-weighted mean and write the float32 pressure (host.py's gauge)."""
         wp.launch(volumes_f64, dim=self.n, inputs=[theta], outputs=[self.vol], device=self.device)
         self._dot(self.vol, self.p, self.sum)
         self._dot(self.vol, self.ones, self.den)
@@ -524,12 +522,11 @@ class DevicePressureSolver:
             self.p.zero_()  # a retry must not warm-start from NaN
         return int(it), res, bool(np.isfinite(res) and res <= self.tol * 10)
 
-    def solve(self, system, theta: wp.array, p_out: wp.array):
-        from .solve import PressureSolver, SolveReport, csr_from_system
-
+    def solve(self, system, theta: wp.array, p_out: wp.array) -> SolveReport:
+        """Solve the assembled system where it lies; the fluid pressure (float32) into p_out."""
         t0 = time.perf_counter()
         self._fit_fine(system)
-        rebuilt = self._needs_rebuild()
+        rebuilt = needs_rebuild(self.amg is not None, self.steps_since_build, self.fresh, self.last)
         if rebuilt:
             self._build(system)
         t1 = time.perf_counter()
@@ -545,14 +542,14 @@ class DevicePressureSolver:
             # last resort for this step: pyamg's Gauss-Seidel V-cycle on the host (reported as a rebuild)
             log.warning("PPE: device AMG-CG did not reach %.1e (residual %.3g); solving this step on the host", self.tol, res)
             A_host, b_host = csr_from_system(system)
-            host = PressureSolver(self.tol, 200, precond="amg")
+            host = HostPressureSolver(self.n, self.tol, 200, kind="amg")
             x0 = self.p.numpy()
-            p_host, rep = host.solve(sp.csr_matrix(A_host, copy=True), b_host.copy(), x0 if np.all(np.isfinite(x0)) else np.zeros(self.n),
-                                     np.ones(self.n))
+            host.set_warm_start(x0 if np.all(np.isfinite(x0)) else np.zeros(self.n))
+            p_host, rep = host.solve_csr(sp.csr_matrix(A_host, copy=True), b_host.copy(), np.ones(self.n))
             self.p.assign(p_host)
             self._gauge(theta, p_out)
             it, res, ok = it + rep.iterations, rep.residual, rep.converged
-            self.reset()  # the next step builds a fresh hierarchy (as solve.py does after its fallback)
+            self.reset()  # the next step builds a fresh hierarchy (as host.py does after its fallback)
             fresh_it = None
         self.steps_since_build += 1
         self.last = it

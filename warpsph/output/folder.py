@@ -22,15 +22,14 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from ..config import Case, CaseError, case_from_dict, case_to_dict, gravity_across_walls
+from ..case.load import case_from_dict, case_to_dict, retired_values
+from ..case.schema import Case
+from ..errors import CaseError, OutputError
+from ..version import __version__
 from .files import atomic_save_npz, atomic_write_text
 from .vtk import have_pyvista, read_pvd, write_frame, write_pvd
 
 log = logging.getLogger("warpsph")
-
-
-class OutputError(RuntimeError):
-    """The output folder cannot be used (one-line message)."""
 
 
 def git_commit() -> str | None:
@@ -56,8 +55,6 @@ def git_dirty(here: Path | None = None) -> bool:
 def provenance(device: str) -> dict:
     import pyamg
     import warp as wp
-
-    from .. import __version__
 
     info = {
         "warpsph": __version__,
@@ -120,8 +117,7 @@ def _flat(d: dict, prefix: str = "") -> dict:
 def _resume_may_change(key: str) -> bool:
     """Keys a resume may change: they decide when the run stops, what it writes and measures and how the PPE is solved, not
     what it solves."""
-    return (key in ("name", "t_end", "solver.dt_min", "solver.void_stop", "metrics", "metrics_phase")
-            or key.startswith(("output.", "solver.ppe_")))
+    return key in ("name", "t_end", "solver.dt_min", "metrics", "metrics_phase") or key.startswith(("output.", "solver.ppe_"))
 
 
 _ABSENT = object()
@@ -174,28 +170,29 @@ class RunWriter:
 
     def _check_same_start(self) -> None:
         """A resume restores the checkpoint's particles and rewrites resolved.toml, so a changed scene or scheme would be
-        recorded as if the whole run had used it: refuse any change but the end time, the outputs, how the PPE is solved
-        (``solver.ppe_*``) and the stop guards (``solver.dt_min``, ``solver.void_stop``), naming the key. The old file is
-        read as a case (keys it lacks, written before they existed, take today's defaults, as its run did then where the
-        default has not changed)."""
+        recorded as if the whole run had used it: refuse any change but the end time, the outputs, the metrics, how the PPE
+        is solved (``solver.ppe_*``) and the step guard ``solver.dt_min``, naming the key; refuse the run of a scheme
+        variant this version retired. The old file is read as a case (keys it lacks, written before they existed, take
+        today's defaults, as its run did then where the default has not changed)."""
         old_file = self.out / "resolved.toml"
         if not old_file.is_file():
             return
         try:
             data = tomllib.loads(old_file.read_text())
-            data.pop("provenance", None)
-            if isinstance(data.get("solver"), dict):  # written before solver.hydrostatic existed: its run had the gravity
-                data["solver"].setdefault("hydrostatic", "full")  # on the particles ("full"), whatever today's default is
+            retired = retired_values(data)
+            if retired:
+                key, value = retired[0]
+                raise OutputError(f"--resume: the run used {key} = {_show(value)} (resolved.toml), a scheme variant this "
+                                  "version retired (CHANGELOG.md); finish it with the version that started it")
             old_case = case_from_dict(data, source=str(old_file))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError, CaseError) as err:
             log.warning("--resume: the run's resolved.toml cannot be read as a case by this version (%s); the resumed "
                         "case is not checked against it", str(err).splitlines()[0])
             return
         old, new = _scene(old_case), _scene(self.case)
-        same_gravity = not any(gravity_across_walls(self.case))  # (gravity and domain themselves are compared as keys)
         for key in sorted(set(old) | set(new)):
-            if _resume_may_change(key) or (key == "solver.hydrostatic" and same_gravity):
-                continue  # (the two hydrostatic forms are one computation where no gravity crosses a wall)
+            if _resume_may_change(key):
+                continue
             a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
             if a is _ABSENT or b is _ABSENT:
                 table = key.rpartition(".")[0] or key
@@ -204,7 +201,7 @@ class RunWriter:
             if a != b:
                 raise OutputError(f"--resume: {key} = {_show(b)} differs from the run's {_show(a)} (resolved.toml); a "
                                   "resumed run cannot change its scene or scheme (only t_end, output.*, metrics, metrics_phase, "
-                                  "solver.ppe_*, solver.dt_min, solver.void_stop)")
+                                  "solver.ppe_*, solver.dt_min)")
 
     def start(self, sim) -> None:
         self.check_folder()
@@ -360,60 +357,3 @@ def _num(v: str):
         return float(v)
     except ValueError:
         return v
-
-
-def resumed_and_uninterrupted(case: Case, t_checkpoint: float, t_end: float, device: str = "cpu"):
-    """(a, b, ck), for checking that a resume repeats a run: a runs to t_end and starts its solvers afresh at t_checkpoint,
-    as RunWriter.checkpoint does; b restores a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end.
-    Used by the resume tests and benchmarks/cuda_resume_check.py."""
-    from ..simulation import Simulation
-
-    a = Simulation(case, device=device)
-    a.advance_to(t_checkpoint)
-    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.reset_solvers()
-    a.advance_to(t_end)
-    b = Simulation(case, device=device)
-    b.restore_checkpoint(ck)
-    b.advance_to(t_end)
-    return a, b, ck
-
-
-def run_member(case: Case, out: Path, device: str, member: int = 0, eps: float = 1e-5) -> str:
-    """Run ``case`` into the folder ``out`` (no VTK) unless it holds a finished run, resuming from its newest checkpoint if it
-    has one; member k > 0 of a round-off ensemble starts with its fluid particles moved by eps * dx (Simulation.jitter,
-    seed k). Writes and returns the folder's "done" line: steps, fluid particles, wall time and device.
-    Used by benchmarks/tc1_ensemble.py and benchmarks/oscillating_drop.py."""
-    from ..simulation import Simulation
-
-    out = Path(out)
-    done = out / "done"
-    if not done.exists():
-        resume = (out / "checkpoints").is_dir() and any((out / "checkpoints").glob("ckpt_*.npz"))
-        writer = RunWriter(out, case, device, resume=resume, overwrite=not resume, vtk=False)
-        writer.check_folder()
-        sim = Simulation(case, device=device)
-        writer.device = sim.device
-        try:
-            try:
-                writer.start(sim)
-            except OutputError as err:
-                if not resume or "no readable checkpoint" not in str(err):
-                    raise
-                log.warning("%s; starting %s again", err, out)  # nothing to resume from: the member runs from its start
-                writer.close()
-                resume = False
-                writer = RunWriter(out, case, device, overwrite=True, vtk=False)
-                writer.device = sim.device
-                writer.start(sim)
-            if member > 0 and not resume:
-                sim.jitter(eps, member)
-                log.info("ensemble member %d: the fluid particles moved by %g dx at the start (Simulation.jitter, seed %d), which "
-                         "resolved.toml does not record: the member is repeated by its script (--first %d), not by "
-                         "`warpsph run resolved.toml`", member, eps, member, member)
-            summary = sim.run(writer=writer)
-            writer.finish(sim)
-        finally:
-            writer.close()
-        done.write_text(f"{summary.steps} steps, {summary.fluid_count} particles, {summary.wall_s:.1f} s on {summary.device}\n")
-    return done.read_text().strip()

@@ -10,14 +10,6 @@ SUPPORT = 3.0  # kernel support in units of h
 
 
 @wp.func
-def two_sum_err(a: wp.vec2, b: wp.vec2, s: wp.vec2) -> wp.vec2:
-    """The rounding error of s = fl(a + b) per component: a + b - s exactly (Knuth's TwoSum; Warp compiles without fast-math,
-    and these are additions only, which FMA contraction leaves alone)."""
-    bb = s - a
-    return (a - (s - bb)) + (b - bb)
-
-
-@wp.func
 def w_quintic(r: float, h: float) -> float:
     """Quintic spline W(r, h) [1/m^2] (seed Eq. 5)."""
     q = r / h

@@ -28,6 +28,8 @@ import warp as wp
 
 from .state import TAG_FREESLIP, SphParams
 
+BETA_MAX = 10.0  # cap on beta = 1 + d_B / d_A for a particle very close to the wall; 1.5 cost ~30x in Couette's accuracy
+
 
 @wp.func
 def wall_distance(r_ab: wp.vec2, n_b: wp.vec2, d_b: float) -> float:
@@ -61,8 +63,8 @@ def wall_pressure_jump(
     hydrostatic estimate dp/dt = rho g.t (as in Adami et al. 2012), so a wall beside a column of
     fluid carries its weight. A corner particle belongs to both walls, so both normal conditions
     apply: the jump uses the whole vector, -rho_a r_ab . u*_a / dt (both walls' normal velocities are 0).
-    keep: the share of u^n_a's own relative velocity u^n_a - v_w taken out of u*_a - v_w: 1 - gamma with
-    solver.reprojection = "rate" (ppe/assemble.py), 0 with "step".
+    keep: the share of u^n_a's own relative velocity u^n_a - v_w taken out of u*_a - v_w, 1 - gamma (the projection at a
+    rate, ppe/assemble.py; 0 at the default step).
     """
     du = (u_star_a - vw_b) - keep * (u_old_a - vw_b)
     jump = float(0.0)

@@ -1,4 +1,4 @@
-"""Metric curves of a run against the reference data shipped in warpsph/data (matplotlib, Agg).
+"""Metric curves of a run against the reference data shipped in warpsph/reference/data (matplotlib, Agg).
 
 * bubble runs: y_c, v_c and circularity over the MooNMD series (Hysing case 1 or 2, chosen by the
   density ratio), and the final interface over the MooNMD shape at t = 3;
@@ -13,14 +13,18 @@ Figures go to RUN/plots/*.png.
 from __future__ import annotations
 
 import csv
-import tomllib
+import math
 from pathlib import Path
 
 import numpy as np
 
-
-class PlotError(RuntimeError):
-    """The run folder cannot be plotted (one-line message)."""
+from ..errors import PlotError
+from ..output.read import read_metrics, read_resolved
+from ..output.vtk import have_pyvista, read_pvd
+from ..reference.analytic import couette_antisymmetric
+from ..reference.scenes import scene_reference
+from ..reference.tables import hysing_series, hysing_shape, layzer_tip
+from .render import interface_lines
 
 
 def _mpl():
@@ -32,64 +36,9 @@ def _mpl():
     return plt
 
 
-def read_metrics(run_dir: Path) -> dict[str, np.ndarray]:
-    path = Path(run_dir) / "metrics.csv"
-    if not path.is_file():
-        raise PlotError(f"{run_dir}: no metrics.csv")
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise PlotError(f"{path}: has no rows")
-    return {k: np.array([float(r[k]) if r[k] not in ("", None) else np.nan for r in rows]) for k in rows[0]}
-
-
-def read_resolved(run_dir: Path) -> dict:
-    try:
-        return tomllib.loads((Path(run_dir) / "resolved.toml").read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise PlotError(f"{run_dir}: cannot read resolved.toml ({e})") from None
-
-
 def hysing_case_of(resolved: dict) -> int:
     rho = sorted(ph["rho0"] for ph in resolved.get("phase", []))
     return 2 if len(rho) >= 2 and rho[-1] / rho[0] > 100 else 1
-
-
-def _near(a, b, rel: float = 1e-3) -> bool:
-    a, b = np.atleast_1d(np.asarray(a, float)), np.atleast_1d(np.asarray(b, float))
-    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rel * np.maximum(np.abs(b), 1e-12) + 1e-12))
-
-
-# the benchmark scenes whose reference data warpsph/data holds: (densities, viscosities as mu or nu, sigma, gravity)
-_HYSING = {1: ((100.0, 1000.0), (1.0, 10.0), 24.5), 2: ((1.0, 1000.0), (0.1, 10.0), 1.96)}
-
-
-def scene_reference(resolved: dict) -> str | None:
-    """Which reference a run's scene is the scene of: "hysing1", "hysing2" (Hysing et al. 2009's test cases: the box
-    [0, 1] x [0, 2], g = 0.98, the densities, viscosities and sigma of the case, the lighter phase a circle of radius 0.25
-    at (0.5, 0.5)), "rayleigh_taylor" (the box, rho 1.8 / 1,
-    nu = 1/420, g = 1), or None. The metrics of any other scene are drawn and scored without a reference (the bubble and
-    y_tip metrics measure any scene's lightest phase, and comparing them with a benchmark it is not would mislead)."""
-    dom = resolved.get("domain", {})
-    if not (_near(dom.get("lower", [0.0, 0.0]), [0.0, 0.0]) and _near(dom.get("upper", [1.0, 1.0]), [1.0, 2.0])):
-        return None
-    phases = resolved.get("phase", [])
-    if len(phases) != 2:
-        return None
-    order = sorted(range(2), key=lambda k: phases[k]["rho0"])
-    rho = [phases[k]["rho0"] for k in order]
-    nu_all = resolved.get("nu")
-    mu = [phases[k].get("mu", None if nu_all is None else nu_all * phases[k]["rho0"]) for k in order]
-    sigma = (resolved.get("surface_tension") or {}).get("sigma", 0.0)
-    g = resolved.get("gravity", [0.0, 0.0])
-    circle = (phases[order[0]].get("fill") or {}).get("circle") if isinstance(phases[order[0]].get("fill"), dict) else None
-    bubble = circle is not None and _near(circle.get("center", []), [0.5, 0.5]) and _near(circle.get("radius", 0.0), 0.25)
-    for k, (r, m, s) in _HYSING.items():
-        if bubble and _near(rho, r) and None not in mu and _near(mu, m) and _near(sigma, s) and _near(g, [0.0, -0.98]):
-            return f"hysing{k}"
-    if _near(rho, [1.0, 1.8]) and nu_all is not None and _near(nu_all, 1.0 / 420.0) and _near(g, [0.0, -1.0]) and not sigma:
-        return "rayleigh_taylor"
-    return None
 
 
 def _hysing_case_among(runs) -> int | None:
@@ -114,8 +63,6 @@ def plot_bubble(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
 
 def _bubble_metrics_figure(runs, path: Path, label) -> Path:
     """y_c, v_c, circularity of each run over the MooNMD series."""
-    from .reference import hysing_series
-
     plt = _mpl()
     case = _hysing_case_among(runs)
     ref = hysing_series(case) if case else None
@@ -138,8 +85,6 @@ def _bubble_metrics_figure(runs, path: Path, label) -> Path:
 
 def _shape_figure(runs, path: Path, label) -> Path | None:
     """Each run's final interface over the MooNMD shape at t = 3 (None when no run has one)."""
-    from .reference import hysing_shape
-
     shapes = [(d, res, _final_interface(d, res)) for d, m, res in runs]
     shapes = [x for x in shapes if x[2] is not None]
     if not shapes:
@@ -167,8 +112,6 @@ def _shape_figure(runs, path: Path, label) -> Path | None:
 
 def _tip_figure(runs, path: Path, label) -> Path:
     """Rayleigh-Taylor y_tip of each run over the Layzer-type model."""
-    from .reference import layzer_tip
-
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     if any(scene_reference(res) == "rayleigh_taylor" for _, _, res in runs):
@@ -186,9 +129,6 @@ def _tip_figure(runs, path: Path, label) -> Path:
 
 
 def _final_interface(run_dir: Path, resolved: dict):
-    from .io.vtk import have_pyvista, read_pvd
-    from .render import interface_lines
-
     pvd = Path(run_dir) / "run.pvd"
     if not pvd.is_file() or not have_pyvista():
         return _final_npz_interface(run_dir, resolved)
@@ -208,8 +148,6 @@ def _final_npz_interface(run_dir: Path, resolved: dict):
     """Run folders without VTK frames (--no-vtk, sweeps): the 0.5 contour of the raw phase indicator of
     final.npz (1 in the heaviest phase), linearly interpolated between particles (within dx/2 of the
     smoothed-colour contour)."""
-    from .render import interface_lines
-
     f = Path(run_dir) / "final.npz"
     phases = resolved.get("phase", [])
     if not f.is_file() or len(phases) < 2:
@@ -227,9 +165,6 @@ def plot_rt(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
 
 
 def plot_couette(run_dir: Path, m: dict, resolved: dict) -> list[Path]:
-    from .analytic import couette_antisymmetric
-    from .io.vtk import have_pyvista, read_pvd
-
     pvd = Path(run_dir) / "run.pvd"
     if not pvd.is_file() or not have_pyvista():
         return []
@@ -337,8 +272,6 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
 def plot_run(run_dir: Path) -> list[Path]:
     run_dir = Path(run_dir)
     if (run_dir / "sweep.csv").is_file():
-        from .sweep import plot_sweep
-
         return plot_sweep(run_dir)
     m = read_metrics(run_dir)
     resolved = read_resolved(run_dir)
@@ -373,3 +306,62 @@ def plot_metrics(run_dir: Path, m: dict, resolved: dict) -> Path:
     path = _save(fig, Path(run_dir) / "plots" / "metrics.png")
     plt.close(fig)
     return path
+
+
+def plot_sweep(sweep_dir: Path) -> list[Path]:
+    """Speed-accuracy chart (error vs wall time, log-log, marker per device, joined by resolution) and convergence plot."""
+    plt = _mpl()
+    with open(Path(sweep_dir) / "sweep.csv") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("status") == "ok"]
+    if not rows:
+        raise PlotError(f"{sweep_dir}: sweep.csv has no finished point")
+    err_keys = [k for k in ("couette_linf", "velocity_linf_rel", "velocity_l1_rel", "err_y_c_3", "err_v_max", "err_c_min")
+                if rows[0].get(k) not in (None, "")]
+    if not err_keys:
+        err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
+    if not err_keys:
+        raise PlotError(f"{sweep_dir}: sweep.csv has no error against a reference to chart (the scene has no reference data); "
+                        "its metrics are in each point's metrics.csv (warpsph plot POINT_DIR)")
+    # the grid's keys are sweep.csv's columns before "point": points that differ in a key other than dx get lines of their own
+    cols = list(rows[0])
+    others = [k for k in cols[: cols.index("point")] if k != "dx"] if "point" in cols else []
+    groups = sorted({tuple(r[k] for k in others) for r in rows})
+    out = []
+    markers = {"cpu": "o", "cuda": "s"}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    ci = 0
+    for key in err_keys:
+        for grp in groups:
+            colour = f"C{ci % 10}"
+            ci += 1
+            tag = key + (" [" + ", ".join(f"{k}={v}" for k, v in zip(others, grp)) + "]" if len(groups) > 1 else "")
+            have = [r for r in rows if r.get(key) not in ("", None) and tuple(r[k] for k in others) == grp]
+            for dev in sorted({r["device"] for r in have}):
+                rr = sorted([r for r in have if r["device"] == dev], key=lambda r: -float(r.get("dx", 0) or 0))
+                mk = markers.get(dev.split(":")[0], "^")
+                axes[0].loglog([float(r["wall_s"]) for r in rr], [abs(float(r[key])) for r in rr], mk + "-", color=colour,
+                               label=f"{tag} ({dev})")
+            # convergence: every device's points of a key on one line (the resolution decides the error, not the device)
+            if have and "dx" in have[0]:
+                rr = sorted(have, key=lambda r: -float(r["dx"]))
+                dxs = [float(r["dx"]) for r in rr]
+                e = [abs(float(r[key])) for r in rr]
+                label = tag
+                if len(rr) >= 2 and e[0] > 0 and e[-1] > 0 and dxs[0] != dxs[-1]:
+                    label += f", order {math.log(e[0] / e[-1]) / math.log(dxs[0] / dxs[-1]):.2f} (first to last)"
+                axes[1].loglog(dxs, e, "-", color=colour, label=label)
+                for r, x_, y_ in zip(rr, dxs, e):
+                    axes[1].loglog([x_], [y_], markers.get(r["device"].split(":")[0], "^"), color=colour)
+    axes[0].set_xlabel("wall time [s]")
+    axes[0].set_ylabel("|error| (relative)")
+    axes[0].set_title("speed vs accuracy")
+    axes[1].set_xlabel("dx [m]")
+    axes[1].set_title("convergence (o CPU, s CUDA)")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    p = Path(sweep_dir) / "speed_accuracy.png"
+    fig.savefig(p, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    out.append(p)
+    return out

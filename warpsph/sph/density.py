@@ -6,7 +6,7 @@ particle's squared distance to its closest fluid neighbour, for the per-step clu
 
 import warp as wp
 
-from .kernels import w_quintic
+from .kernel import w_quintic
 from .neighbors import pair_vector
 from .state import SphParams
 

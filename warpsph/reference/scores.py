@@ -1,40 +1,16 @@
-"""Reference data (shipped in warpsph/data) and the headline errors of a run against them."""
+"""The headline errors of a run against its reference: Hysing et al. (2009), the oscillating drop's theory, an exact
+decaying field."""
 
 from __future__ import annotations
 
-from importlib import resources
-
 import numpy as np
+
+from .analytic import drop_frequency, drop_response, fit_damped_cosine
+from .tables import hysing_series
 
 # Hysing et al. (2009), TP2D finest grid (shared/reference/README.md Section 1.2)
 HYSING_TC1 = {"y_c_3": 1.0813, "v_max": 0.2417, "t_v_max": 0.9213, "c_min": 0.9013, "t_c_min": 1.9041}
 HYSING_TC2 = {"y_c_3": 1.1380, "v_max1": 0.2524, "t_v_max1": 0.7332, "v_max2": 0.2434, "t_v_max2": 2.0705}
-
-
-def data_path(name: str):
-    return resources.files("warpsph.data").joinpath(name)
-
-
-def load_csv(name: str) -> tuple[list[str], np.ndarray]:
-    with data_path(name).open() as f:
-        lines = [ln for ln in f if not ln.startswith("#")]
-    header = lines[0].strip().split(",")
-    return header, np.loadtxt(lines[1:], delimiter=",", ndmin=2)
-
-
-def hysing_series(case: int = 1) -> dict[str, np.ndarray]:
-    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4_timeseries.csv")
-    return {"t": d[:, 0], "circularity": d[:, 1], "y_c": d[:, 2], "v_c": d[:, 3]}
-
-
-def hysing_shape(case: int = 1) -> np.ndarray:
-    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4s_shape_t3.csv")
-    return d
-
-
-def layzer_tip() -> dict[str, np.ndarray]:
-    _, d = load_csv("rti_layzer_model_tip_height.csv")
-    return {"t": d[:, 0], "y_tip": d[:, 1]}
 
 
 def _peak(t, y, fn=np.argmax):
@@ -155,8 +131,6 @@ def drop_scores(t: np.ndarray, d: np.ndarray, params: tuple) -> dict[str, float]
     """A drop run's deformation D(t) against the linear viscous theory (warpsph.analytic.drop_response for params, the
     tuple of ``drop_parameters``), both fitted with c + A exp(-gamma t) cos(omega t + phi) at the run's output times:
     the fits, their relative errors, the rms of D/D(0) - eta/eta(0), D(0) and the inviscid omega_2."""
-    from .analytic import drop_frequency, drop_response, fit_damped_cosine
-
     sigma, radius, rho_in, _, rho_out, _ = params
     omega0 = drop_frequency(sigma, radius, rho_in, rho_out)
     eta = drop_response(t, *params)

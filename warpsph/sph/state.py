@@ -34,13 +34,13 @@ class SphParams:
     dx: float  # initial particle spacing [m]
     radius: float  # kernel support 3h [m]
     eta2: float  # eta^2 of Eqs. 13 and 15 [m^2]
-    gravity: wp.vec2  # body acceleration [m/s^2]: the case's gravity, less its part across walls with solver.hydrostatic = "split"
+    gravity: wp.vec2  # body acceleration [m/s^2]: the case's gravity, less its part across walls under the hydrostatic split
     lower: wp.vec2  # fluid box lower corner [m]
     upper: wp.vec2  # fluid box upper corner [m]
     periodic_x: int  # 1 when periodic in x
     periodic_y: int  # 1 when periodic in y
     wall_volume: float  # volume of a wall particle, dx^2 [m^2]
-    beta_max: float  # cap on the Morris ghost-velocity factor
+    beta_max: float  # cap on the Morris ghost-velocity factor 1 + d_B / d_A (walls.BETA_MAX)
     fluid_count: int  # number of fluid particles (they come first)
 
 
@@ -83,7 +83,7 @@ class ParticleState:
 
 
 def make_state(arrays: dict[str, np.ndarray], fluid_count: int, device) -> ParticleState:
-    """Move host arrays (from cases.build_particles) onto ``device``."""
+    """Move host arrays (from case.particles.build_particles) onto ``device``."""
     n = len(arrays["x"])
 
     def vec(name):

@@ -15,8 +15,10 @@ import math
 
 import numpy as np
 
-from .config import Case, CaseError, Fill, velocity_expressions
-from .state import Tag
+from ..errors import CaseError
+from ..sph.state import Tag
+from .checks import velocity_expressions
+from .schema import Case, Fill
 
 log = logging.getLogger("warpsph")
 
@@ -133,7 +135,7 @@ def build_particles(case: Case) -> tuple[dict[str, np.ndarray], int]:
 
 def jitter_offsets(n: int, fraction: float, dx: float, seed: int) -> np.ndarray:
     """(n, 2) displacements fraction * dx * U(-1, 1) in x and y from numpy's default_rng(seed): the case's ``jitter`` and
-    the round-off members of Simulation.jitter."""
+    the start of a round-off ensemble member (Simulation.jitter)."""
     return fraction * dx * np.random.default_rng(seed).uniform(-1.0, 1.0, (n, 2))
 
 

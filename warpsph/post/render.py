@@ -9,13 +9,13 @@ when imageio is installed.
 from __future__ import annotations
 
 import os
+import tomllib
 from pathlib import Path
 
 import numpy as np
 
-
-class RenderError(RuntimeError):
-    """The run folder cannot be rendered (one-line message)."""
+from ..errors import RenderError
+from ..output.vtk import read_pvd
 
 
 def _pyvista():
@@ -113,10 +113,6 @@ def render_frame(vtp: Path, png: Path, t: float, resolved: dict, field: str | No
 def render_run(run_dir: Path, field: str | None = None, frames: str = "all", every: int = 1) -> list[Path]:
     """Render frames of a run folder to RUN/png/frame_NNNNN.png (and RUN/png/run.gif with imageio); with ``field`` given,
     frame_NNNNN_<field>.png and run_<field>.gif, so that they do not replace the default images."""
-    import tomllib
-
-    from .io.vtk import read_pvd
-
     run_dir = Path(run_dir)
     pvd = run_dir / "run.pvd"
     if not run_dir.is_dir():

@@ -1,0 +1,34 @@
+"""The reference data shipped in warpsph/reference/data (copied from the project's reference folder; data/README.md
+names each file's source), read into arrays."""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+
+
+def data_path(name: str):
+    return resources.files("warpsph.reference.data").joinpath(name)
+
+
+def load_csv(name: str) -> tuple[list[str], np.ndarray]:
+    with data_path(name).open() as f:
+        lines = [ln for ln in f if not ln.startswith("#")]
+    header = lines[0].strip().split(",")
+    return header, np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+
+
+def hysing_series(case: int = 1) -> dict[str, np.ndarray]:
+    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4_timeseries.csv")
+    return {"t": d[:, 0], "circularity": d[:, 1], "y_c": d[:, 2], "v_c": d[:, 3]}
+
+
+def hysing_shape(case: int = 1) -> np.ndarray:
+    _, d = load_csv(f"hysing_case{case}_MooNMD_c{case}g3l4s_shape_t3.csv")
+    return d
+
+
+def layzer_tip() -> dict[str, np.ndarray]:
+    _, d = load_csv("rti_layzer_model_tip_height.csv")
+    return {"t": d[:, 0], "y_tip": d[:, 1]}

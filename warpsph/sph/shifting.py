@@ -1,0 +1,98 @@
+"""Particle shifting after Xu, Stansby & Laurence (2009), their Eq. 35, with the Taylor correction.
+
+    dr_i = C alpha R_i,  alpha = U_max dt,  R_i = sum_j (rbar_i^2 / r_ij^2) r_ij / |r_ij|,
+    rbar_i = (1 / N_i) sum_j |r_ij|
+
+(C = shifting.coefficient, 0.04 as in PySPH's SimpleShift). Wall particles count as neighbours, so walls push particles
+away. The velocity is carried to the shifted position by a first-order Taylor expansion, u_i <- u_i + (dr_i . grad) u_i,
+grad u from fluid neighbours (difference form).
+
+Particles never change phase, so shifting moves an interface only as far as it moves interface particles: the shift
+vanishes on an evenly spaced band, grows only where particles cluster or leave a gap, and is bounded by C U_max dt |R_i|,
+a small fraction of dx per step. Keeping only its part tangential to a fluid-fluid interface (Lind et al. 2012's
+free-surface rule) opened voids along Hysing's 1:10 interface, so the whole shift is kept.
+
+Shifting runs at r^{n+1} with the neighbour list built at r* of the same step: positions move by dt (u^{n+1} - u^n) / 2
+between the two, far less than the support.
+"""
+
+from __future__ import annotations
+
+import warp as wp
+
+from .kernel import grad_w_quintic
+from .neighbors import pair_vector
+from .projection import wrap_periodic
+from .state import TAG_FLUID, SphParams
+
+
+@wp.kernel
+def compute_shift(
+    x: wp.array(dtype=wp.vec2),
+    v: wp.array(dtype=wp.vec2),
+    theta: wp.array(dtype=float),
+    tag: wp.array(dtype=wp.int32),
+    start: wp.array(dtype=wp.int32),
+    nbr: wp.array(dtype=wp.int32),
+    prm: SphParams,
+    coef_alpha: float,
+    dr: wp.array(dtype=wp.vec2),
+    dv: wp.array(dtype=wp.vec2),
+):
+    """dr_i = C alpha R_i (coef_alpha = C U_max dt) and the velocity's Taylor correction dv_i = (grad u)_i dr_i."""
+    i = wp.tid()
+    xi = x[i]
+    rsum = float(0.0)
+    cnt = int(0)
+    for k in range(start[i], start[i + 1]):
+        dist = wp.length(pair_vector(xi, x[nbr[k]], prm))
+        if dist > 0.0 and dist < prm.radius:
+            rsum += dist
+            cnt += 1
+    d = wp.vec2(0.0, 0.0)
+    gux = wp.vec2(0.0, 0.0)
+    guy = wp.vec2(0.0, 0.0)
+    if cnt > 0:
+        rbar = rsum / float(cnt)
+        R = wp.vec2(0.0, 0.0)
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            r = pair_vector(xi, x[j], prm)
+            rr = wp.length(r)
+            if rr > 0.0 and rr < prm.radius:
+                R += (rbar * rbar / (rr * rr * rr)) * r
+                if tag[j] == TAG_FLUID:
+                    gw = grad_w_quintic(r, rr, prm.h)
+                    du = v[j] - v[i]
+                    gux += (du[0] / theta[j]) * gw
+                    guy += (du[1] / theta[j]) * gw
+        d = coef_alpha * R
+    dr[i] = d
+    dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
+
+
+@wp.kernel
+def apply_shift(dr: wp.array(dtype=wp.vec2), dv: wp.array(dtype=wp.vec2), prm: SphParams,
+                x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    x[i] = wrap_periodic(x[i] + dr[i], prm)
+    v[i] = v[i] + dv[i]
+
+
+class Shifting:
+    """The shifting stage: its two buffers and C."""
+
+    def __init__(self, coefficient: float, fluid_count: int, device):
+        self.coefficient = coefficient
+        self.fluid_count = fluid_count
+        self.device = device
+        self.dr = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
+        self.dv = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
+
+    def apply(self, state, theta, nl, prm, u_max: float, dt: float) -> None:
+        """Shift the fluid particles of state (positions and velocities) in place."""
+        s = state
+        wp.launch(compute_shift, dim=self.fluid_count, inputs=[s.x, s.v, theta, s.tag, nl.start, nl.nbr, prm,
+                                                               self.coefficient * u_max * dt],
+                  outputs=[self.dr, self.dv], device=self.device)
+        wp.launch(apply_shift, dim=self.fluid_count, inputs=[self.dr, self.dv, prm], outputs=[s.x, s.v], device=self.device)
