@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import warp as wp  # noqa: E402
 
-from warpsph.config import load_case  # noqa: E402
+from warpsph.case.load import load_case  # noqa: E402
 from warpsph.simulation import Simulation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,8 +11,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from warpsph.plot import hysing_case_of, read_metrics  # noqa: E402
-from warpsph.reference import HYSING_TC1, HYSING_TC2, hysing_scores, label_drift  # noqa: E402
+from warpsph.post.plot import hysing_case_of  # noqa: E402
+from warpsph.output.read import read_metrics  # noqa: E402
+from warpsph.reference.scores import HYSING_TC1, HYSING_TC2, hysing_scores, label_drift  # noqa: E402
 
 
 def wall_time(run: Path) -> str:

@@ -26,11 +26,13 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from warpsph.analytic import drop_frequency, drop_mode, drop_response  # noqa: E402
-from warpsph.config import CaseError, load_case  # noqa: E402
-from warpsph.io.run import OutputError, run_member  # noqa: E402
-from warpsph.plot import read_metrics  # noqa: E402
-from warpsph.reference import drop_parameters, drop_scores  # noqa: E402
+from warpsph.reference.analytic import drop_frequency, drop_mode, drop_response  # noqa: E402
+from warpsph.errors import CaseError  # noqa: E402
+from warpsph.case.load import load_case  # noqa: E402
+from warpsph.errors import OutputError  # noqa: E402
+from helpers import run_member  # noqa: E402
+from warpsph.output.read import read_metrics  # noqa: E402
+from warpsph.reference.scores import drop_parameters, drop_scores  # noqa: E402
 
 
 def main() -> int:

@@ -20,7 +20,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsph.config import load_case  # noqa: E402
+from warpsph.case.load import load_case  # noqa: E402
 from warpsph.simulation import Simulation  # noqa: E402
 
 

@@ -25,10 +25,13 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from warpsph.config import CaseError, load_case  # noqa: E402
-from warpsph.io.run import OutputError, run_member  # noqa: E402
-from warpsph.plot import PlotError, read_metrics  # noqa: E402
-from warpsph.reference import decay_scores  # noqa: E402
+from warpsph.errors import CaseError  # noqa: E402
+from warpsph.case.load import load_case  # noqa: E402
+from warpsph.errors import OutputError  # noqa: E402
+from helpers import run_member  # noqa: E402
+from warpsph.errors import PlotError  # noqa: E402
+from warpsph.output.read import read_metrics  # noqa: E402
+from warpsph.reference.scores import decay_scores  # noqa: E402
 
 
 def main() -> int:

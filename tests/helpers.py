@@ -1,12 +1,13 @@
-"""Small cases built in code for the unit tests, and a numpy copy of the kernel's derivative."""
+"""Small cases built in code for the unit tests, a numpy copy of the kernel's derivative, and a resume check."""
 
 import numpy as np
 
-from warpsph.config import case_from_dict
+from warpsph.case.load import case_from_dict
+from warpsph.simulation import Simulation
 
 
 def dw_quintic_np(r, h):
-    """dW/dr of the quintic spline (support 3h, 2D), numpy copy of warpsph.kernels.dw_quintic [1/m^3]."""
+    """dW/dr of the quintic spline (support 3h, 2D), numpy copy of warpsph.sph.kernel.dw_quintic [1/m^3]."""
     q = r / h
     d = np.where(q < 3, -5 * (3 - q) ** 4, 0.0) + np.where(q < 2, 30 * (2 - q) ** 4, 0.0) + np.where(q < 1, -75 * (1 - q) ** 4, 0.0)
     return 7.0 / (478.0 * np.pi * h**3) * d
@@ -37,3 +38,16 @@ def couette_case(dx=0.05, **over):
     d.update(over)
     return case_from_dict(d)
 
+
+def resumed_and_uninterrupted(case, t_checkpoint: float, t_end: float, device: str = "cpu"):
+    """(a, b, ck), for checking that a resume repeats a run: a runs to t_end and starts its solvers afresh at t_checkpoint,
+    as a checkpoint does; b restores a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end."""
+    a = Simulation(case, device=device)
+    a.advance_to(t_checkpoint)
+    ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
+    a.reset_solvers()
+    a.advance_to(t_end)
+    b = Simulation(case, device=device)
+    b.restore_checkpoint(ck)
+    b.advance_to(t_end)
+    return a, b, ck

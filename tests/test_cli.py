@@ -41,7 +41,7 @@ def test_run_folder(couette_run):
 def test_pvd_lists_every_vtp_and_vtk_reads(couette_run):
     """run.pvd names every frame file, and each .vtp reads back with pyvista with the documented fields."""
     pv = pytest.importorskip("pyvista")
-    from warpsph.io.vtk import read_pvd
+    from warpsph.output.vtk import read_pvd
 
     frames = read_pvd(couette_run / "run.pvd")
     files = sorted(p.name for p in (couette_run / "frames").glob("*.vtp"))
@@ -107,7 +107,7 @@ def test_provenance_marks_uncommitted_changes(tmp_path):
     """resolved.toml's git_dirty: a run made from a modified checkout must not pass for its commit's."""
     import shutil
 
-    from warpsph.io.run import git_dirty
+    from warpsph.output.folder import git_dirty
 
     if shutil.which("git") is None:
         pytest.skip("git not installed")
@@ -143,25 +143,51 @@ def test_set_up_warnings_reach_run_log(tmp_path):
 
 
 def test_python_api_run_log_has_info_lines(tmp_path):
-    """A run through the Python API with no logging set up (benchmarks/tc1_ensemble.py's members) still writes its info lines
-    into run.log (the ensemble member's jitter is recorded nowhere else), prints none of them, and leaves the logger's level as
-    it was."""
-    out = tmp_path / "m1"
-    code = ("import logging, sys; from warpsph.config import load_case; from warpsph.io.run import run_member; "
-            "case = load_case('cases/couette.toml', overrides={'dx': 0.05, 't_end': 0.01}); "
-            f"print(run_member(case, {str(out)!r}, 'cpu', member=1)); "
+    """A run through the Python API with no logging set up still writes its info lines into run.log, prints none of them,
+    and leaves the logger's level as it was."""
+    out = tmp_path / "api"
+    code = ("import logging; from warpsph.case.load import load_case; from warpsph.output.folder import RunWriter; "
+            "from warpsph.simulation import Simulation; "
+            "case = load_case('cases/couette.toml', overrides={'dx': 0.05, 't_end': 0.01}); sim = Simulation(case); "
+            f"w = RunWriter({str(out)!r}, case, 'cpu', vtk=False); w.start(sim); sim.run(writer=w); w.finish(sim); w.close(); "
             "assert logging.getLogger('warpsph').level == logging.NOTSET")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert r.returncode == 0, r.stderr
     log = (out / "run.log").read_text()
-    assert "ensemble member 1" in log and "output t = 0.01 s" in log
-    assert "ensemble member" not in r.stderr + r.stdout
+    assert "output t = 0.01 s" in log
+    assert "output t = " not in r.stderr + r.stdout
+
+
+def _leaves(d: dict) -> int:
+    return sum(_leaves(v) if isinstance(v, dict) else 1 for v in d.values())
+
+
+def test_resolved_toml_holds_only_the_keys_a_scene_uses(couette_run):
+    """The Couette run's resolved.toml (every value it used, defaults included) holds at most 40 keys besides its
+    provenance."""
+    import tomllib
+
+    d = tomllib.loads((couette_run / "resolved.toml").read_text())
+    d.pop("provenance")
+    assert _leaves(d) <= 40, _leaves(d)
+
+
+def test_a_retired_key_exits_2_naming_it(tmp_path):
+    """A case file that sets a retired key stops before anything runs: exit 2, one line naming the key and saying that it
+    was retired."""
+    case = tmp_path / "c.toml"
+    case.write_text((ROOT / "cases/couette.toml").read_text() + '\n[solver]\nreprojection = "step"\n')
+    r = run_cli("run", str(case), "--out", str(tmp_path / "o"))
+    ours = [ln for ln in r.stderr.splitlines() if not ln.startswith("Warp CUDA warning")]
+    assert r.returncode == 2 and len(ours) == 1, r.stderr
+    assert "solver.reprojection: this key was retired" in ours[0]
+    assert not (tmp_path / "o").exists()
 
 
 def test_output_times_are_written_without_float_noise():
     """metrics.csv's t and run.pvd's times are the output times as a user types them: 12 * 0.05 is written 0.6, not
     0.6000000000000001 (the landed clock k * every), while a time that is not near a short decimal keeps 12 digits."""
-    from warpsph.io.run import output_time
+    from warpsph.output.folder import output_time
 
     for every in (0.05, 0.1, 0.025, 1 / 3):
         for k in range(1, 200):

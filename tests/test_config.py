@@ -4,7 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from warpsph.config import CaseError, case_from_dict, case_to_dict, load_case
+from warpsph.case.load import RETIRED, case_from_dict, case_to_dict, load_case
+from warpsph.errors import CaseError
 
 CASES = sorted(Path(__file__).resolve().parents[1].joinpath("cases").glob("*.toml"))
 BASE = {"dx": 0.05, "t_end": 0.1, "nu": 0.01}
@@ -66,34 +67,16 @@ def test_unknown_key_named(bad, key):
     ({"phase": [{"name": "a", "rho0": -1}]}, "phase[0].rho0"),
     ({"phase": [{"name": "a", "rho0": 1, "fill": {"circle": {"center": [5, 5], "radius": 0.1}}}]}, "phase[0].fill.circle.center"),
     ({"phase": [{"name": "a", "rho0": 1, "fill": "everywhere"}]}, "phase[0].fill"),
-    ({"solver": {"ppe_amg": "gmres"}}, "solver.ppe_amg"),
-    ({"solver": {"reprojection": "always"}}, "solver.reprojection"),
-    ({"solver": {"divergence": "sum"}}, "solver.divergence"),
-    ({"solver": {"hydrostatic": "partial"}}, "solver.hydrostatic"),
-    ({"solver": {"hydrostatic": "split"}, "phase": [{"name": "a", "rho0": 1}, {"name": "b", "rho0": 2, "fill": {"circle": {
-        "center": [0.5, 0.5], "radius": 0.1}}}]}, "solver.hydrostatic"),
-    ({"solver": {"density_relaxation_form": "pressure"}}, "solver.density_relaxation_form"),
     ({"solver": {"ppe_maxiter": 0}}, "solver.ppe_maxiter"),
     ({"solver": {"visc": 0.75}}, "solver.visc"),  # above the explicit viscous stability limit 0.517
-    ({"solver": {"viscous_transpose_density": "mean"}}, "solver.viscous_transpose_density"),
-    ({"solver": {"viscosity_mean": "geometric"}}, "solver.viscosity_mean"),
-    ({"solver": {"laplacian_correction": True, "viscous": "cleary"}}, "solver.laplacian_correction"),
-    ({"solver": {"compensated": "yes"}}, "solver.compensated"),
-    ({"solver": {"void_stop": 1.0}}, "solver.void_stop"),
-    ({"solver": {"void_stop": -0.1}}, "solver.void_stop"),
-    ({"solver": {"ppe_graph": "yes"}}, "solver.ppe_graph"),
-    ({"shifting": {"conserve_centroid": 1}}, "shifting.conserve_centroid"),
     ({"metrics": ["speed"]}, "metrics[0]"),
     ({"surface_tension": {"sigma": -1.0}}, "surface_tension"),
-    ({"surface_tension": {"sigma": 1.0, "force": "average"}}, "surface_tension.force"),
-    ({"surface_tension": {"sigma": 1.0, "curvature": "level-set"}}, "surface_tension.curvature"),
-    ({"surface_tension": {"sigma": 1.0, "fringe": "keep"}}, "surface_tension.fringe"),
     ({"domain": {"periodic": [True, False], "upper": [0.2, 1.0]}}, "domain.periodic"),
-    # refused since 2026-12-21 (session 24): each did nothing, or something other than asked, without a word
-    ({"solver": {"seed": 3}}, "solver.seed"),
     ({"output": {"png": True, "vtk": False}}, "output.png"),
+    ({"solver": {"ppe_backend": "gpu"}}, "solver.ppe_backend"),
+    ({"solver": {"h_factor": 3.0}}, "solver.h_factor"),
+    ({"shifting": {"coefficient": -0.1}}, "shifting.coefficient"),
     ({"solver": {"dt_min": 0.1, "dt_max": 0.01}}, "solver.dt_min"),
-    ({"solver": {"density_relaxation_form": "position"}}, "solver.density_relaxation_form"),  # the term is off (alpha = 0)
     ({"domain": {"periodic": [True, False]}, "metrics": ["couette_linf"], "walls": {"top": {"velocity": [1.0, 0.0]}}}, "metrics"),
 ])
 def test_bad_values_named(bad, key):
@@ -110,7 +93,7 @@ def test_overrides_typed(tmp_path):
     assert c.dx == 0.025 and c.solver.ppe_tol == 1e-6 and c.output.vtk is False
     with pytest.raises(CaseError, match="solver.nope"):
         load_case(p, ["solver.nope=1"])
-    # a case without [[phase]] tables has one phase named "fluid", which --set reaches by that name (since 2026-12-21)
+    # a case without [[phase]] tables has one phase named "fluid", which --set reaches by that name
     assert load_case(p, ["phase.fluid.rho0=2"]).phases[0].rho0 == 2.0
     assert load_case(p, ["phase.fluid.rho0=1.0"]).phases == load_case(p).phases
     with pytest.raises(CaseError, match="no phase named 'water'"):
@@ -162,22 +145,38 @@ def test_dimensionless_errors():
     assert _err(dict(third, dimensionless=ok)).startswith("phase: the dimensionless form describes two phases")
 
 
-def test_csf_auto_resolves_by_density_ratio():
-    """surface_tension.force = "auto" (default) resolves when the case loads: "balanced" up to a density ratio of
-    100, "mean" above (docs/validation.md section 2.2); the resolved case names the form, an explicit one is kept."""
-    root = Path(__file__).resolve().parents[1] / "cases"
-    tc1 = load_case(root / "bubble_hysing_tc1.toml")  # ratio 10
-    tc2 = load_case(root / "bubble_hysing_tc2.toml")  # ratio 1000
-    assert tc1.surface_tension.force == "balanced" and tc2.surface_tension.force == "mean"
-    assert case_to_dict(tc1)["surface_tension"]["force"] == "balanced"
-    assert load_case(root / "bubble_hysing_tc2.toml", ['surface_tension.force="balanced"']).surface_tension.force == "balanced"
-    assert load_case(root / "bubble_hysing_tc1.toml", ["phase.bubble.rho0=10.0"]).surface_tension.force == "balanced"  # 100
-    assert load_case(root / "bubble_hysing_tc1.toml", ["phase.bubble.rho0=9.9"]).surface_tension.force == "mean"
+@pytest.mark.parametrize("key", sorted(RETIRED))
+def test_a_retired_key_is_refused_naming_it(key):
+    """A case file that sets a retired key (even at the value it had by default) fails with one line naming the key and
+    saying that it was retired."""
+    table, name = key.split(".")
+    value = RETIRED[key]
+    value = "auto" if callable(value) and table == "surface_tension" else ("full" if callable(value) else value)
+    d = {**BASE, table: {name: value}, **({"surface_tension": {"sigma": 0.0, name: value}} if table == "surface_tension" else {})}
+    msg = _err(d)
+    assert msg.startswith(key) and "retired" in msg, msg
+
+
+def test_resolved_toml_with_retired_keys_at_their_defaults_loads():
+    """A resolved.toml written by an older version (a [provenance] table) holds retired keys at the values every run then
+    had: it loads, and the same file with a retired variant does not."""
+    old = {**BASE, "provenance": {"warpsph": "0.1.0"},
+           "solver": {"reprojection": "rate", "eta2_factor": 1e-4, "hydrostatic": "split", "ppe_precond": "auto", "seed": 0},
+           "shifting": {"form": "xu", "interface_factor": 1.0}}
+    assert case_from_dict(old) == case_from_dict(BASE)
+    two = {**BASE, "provenance": {}, "surface_tension": {"sigma": 0.5, "force": "balanced", "fringe": "drop"},
+           "phase": [{"name": "a", "rho0": 1.0}, {"name": "b", "rho0": 2.0, "fill": {"circle": {"center": [0.5, 0.5], "radius": 0.2}}}],
+           "solver": {"hydrostatic": "full"}}
+    case_from_dict(two)
+    with pytest.raises(CaseError, match="solver.reprojection: this key was retired"):
+        case_from_dict({**old, "solver": {"reprojection": "step"}})
+    with pytest.raises(CaseError, match="surface_tension.force"):
+        case_from_dict({**two, "surface_tension": {"sigma": 0.5, "force": "mean"}})  # not what a ratio of 2 resolved to
 
 
 def test_density_relaxation_default_follows_surface_tension():
     """solver.density_relaxation unset resolves when the case loads: 0.01 with a surface tension, 0 without
-    (docs/stability.md section 7); an explicit value is kept and one outside [0, 1] fails naming the key."""
+    (docs/limits.md); an explicit value is kept and one outside [0, 1] fails naming the key."""
     root = Path(__file__).resolve().parents[1] / "cases"
     assert load_case(root / "bubble_hysing_tc1.toml").solver.density_relaxation == 0.01
     assert case_to_dict(load_case(root / "bubble_hysing_tc1.toml"))["solver"]["density_relaxation"] == 0.01

@@ -18,10 +18,10 @@ def run_cli(*args, **kw):
 
 
 @pytest.mark.parametrize("sets, expect", [
-    # a body-force step 200x its limit (solver.visc above its stability limit is refused at load instead); "full", since
-    # under the one-fluid default "split" gravity across the channel is pressure alone and moves nothing
-    (["gravity=[0.0, -1e5]", "solver.force=50", "t_end=0.5", 'solver.hydrostatic="full"'], ("outside the fluid box", "non-finite")),
-    (["solver.ppe_maxiter=1", "solver.ppe_tol=1e-14", "solver.ppe_precond=\"jacobi\""], ("PPE did not reach",)),
+    # a body force along the channel 1e4 x Couette's, with a step 200 x its limit (a step above the viscous limit is
+    # refused at load instead)
+    (["gravity=[1e5, 0.0]", "solver.force=50", "t_end=0.5"], ("outside the fluid box", "non-finite", "a void has opened")),
+    (["solver.ppe_maxiter=1", "solver.ppe_tol=1e-17"], ("PPE did not reach",)),  # a tolerance below round-off
     (["solver.dt_min=1.0"], ("fell below solver.dt_min",)),
 ])
 def test_blow_up_reported(tmp_path, sets, expect):
@@ -39,12 +39,15 @@ def test_blow_up_reported(tmp_path, sets, expect):
 
 
 def test_particle_through_wall_reported(tmp_path):
-    """A tank under a huge body force with an oversized step pushes particles through the floor: exit 3, 'outside'. (With
-    the gravity on the particles, solver.hydrostatic = "full": under the one-fluid default the tank stays at rest.)"""
+    """A column of heavy fluid over a light one under a huge body force with an oversized step pushes particles through the
+    floor: exit 3, 'outside'. (Two fluids: the gravity acts on the particles. One fluid would stay at rest, its weight carried
+    by the pressure alone under the hydrostatic split.)"""
     case = tmp_path / "tank.toml"
     case.write_text('name = "tank"\ndx = 0.05\nt_end = 1.0\ngravity = [0.0, -1e4]\nnu = 1e-6\n'
                     'domain = { lower = [0.0, 0.0], upper = [1.0, 1.0] }\nshifting = { enabled = false }\n'
-                    'solver = { force = 20.0, dt_max = 0.05, hydrostatic = "full" }\n')
+                    'solver = { force = 20.0, dt_max = 0.05 }\n'
+                    '[[phase]]\nname = "light"\nrho0 = 1.0\nfill = "remaining"\n'
+                    '[[phase]]\nname = "heavy"\nrho0 = 10.0\nfill = { box = { lower = [0.0, 0.5], upper = [1.0, 1.0] } }\n')
     r = run_cli("run", str(case), "--out", str(tmp_path / "o"), "--quiet")
     assert r.returncode == 3, r.stderr
     assert ("outside the fluid box" in r.stderr) or ("non-finite" in r.stderr) or ("PPE" in r.stderr)
@@ -143,7 +146,7 @@ def test_sigint_is_recorded_in_the_run_log(tmp_path):
 @pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="reads process states from /proc (Linux)")
 def test_a_sweep_point_stops_when_its_parent_dies(tmp_path):
     """A point of `warpsph sweep` (WARPSPH_EXIT_WITH_PARENT=1) whose parent is killed stops as after Ctrl-C: exit through
-    the interrupt path, run.log says where, its checkpoints stay (a SIGTERMed sweep used to leave its points running)."""
+    the interrupt path, run.log says where, its checkpoints stay."""
     out = tmp_path / "run"
     starter = (  # the parent: starts the run with SIGINT ignored, as a shell without job control would, prints its pid, waits
         "import os, signal, subprocess, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
@@ -174,18 +177,14 @@ def test_a_sweep_point_stops_when_its_parent_dies(tmp_path):
     assert "is gone: stopping" in log and "interrupted at t = " in log, log[-2000:]
 
 
-@pytest.mark.parametrize("sets", [["solver.divergence=\"compatible\""],
-                                  ["solver.density_relaxation_form=\"position\"", "solver.density_relaxation=0.05"]],
-                         ids=["compatible", "position"])
-def test_resume_is_bit_exact_with_extra_solves(sets):
-    """The compatible divergence's psi solves and the position form's own solve keep hierarchies and warm starts of their
-    own: a checkpoint starts them afresh in the uninterrupted run as a resume does, so the two agree bit for bit (before
-    Simulation.reset_solvers they differed by 1e-7 in v with the compatible divergence)."""
-    from warpsph.config import load_case
-    from warpsph.io.run import resumed_and_uninterrupted
+def test_resume_is_bit_exact_in_process():
+    """A checkpoint starts the PPE's hierarchy afresh in the uninterrupted run as a resume does, so a run restored from its
+    checkpoint and the run that went on agree bit for bit (the Taylor-Green vortex, off the lattice)."""
+    from warpsph.case.load import load_case
 
-    a, b, _ = resumed_and_uninterrupted(load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", *sets]),
-                                        0.05, 0.1)
+    from helpers import resumed_and_uninterrupted
+
+    a, b, _ = resumed_and_uninterrupted(load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6"]), 0.05, 0.1)
     fa, fb = a.fields(), b.fields()
     for k in ("x", "v", "p"):
         assert np.array_equal(fa[k], fb[k]), k
@@ -200,7 +199,7 @@ def _times(run):
 
 def test_resume_from_the_first_checkpoint_writes_t0_once(tmp_path):
     """A run stopped before its second checkpoint resumes from the one written with the t = 0 output: that output is not
-    written again (before 2026-12-21 metrics.csv got two t = 0 rows)."""
+    written again."""
     out = tmp_path / "r"
     common = ["cases/couette.toml", "--out", str(out), "--dx", "0.05", "--t-end", "0.1", "--output-every", "0.05", "--quiet",
               "--no-vtk", "--set", "output.checkpoint_every=1"]
@@ -216,7 +215,7 @@ def test_resume_from_the_first_checkpoint_writes_t0_once(tmp_path):
 
 def test_resume_with_a_new_output_interval(tmp_path):
     """A resume may change output.every: the outputs go on from the checkpoint's time at the new interval, none skipped
-    (before, round(t / every) skipped 0.04 here: 0.03 / 0.02 = 1.5 rounds up)."""
+    (round(t / every) would skip 0.04 here: 0.03 / 0.02 = 1.5 rounds up)."""
     out = tmp_path / "r"
     common = ["cases/couette.toml", "--out", str(out), "--dx", "0.05", "--quiet", "--no-vtk"]
     assert run_cli("run", *common, "--t-end", "0.03", "--output-every", "0.01").returncode == 0

@@ -7,9 +7,10 @@ import re
 import numpy as np
 import pytest
 
-from warpsph.cases import build_particles
-from warpsph.config import CaseError, case_from_dict, case_to_dict
-from warpsph.expression import Expression
+from warpsph.case.particles import build_particles
+from warpsph.errors import CaseError
+from warpsph.case.load import case_from_dict, case_to_dict
+from warpsph.case.expression import Expression
 
 TG = ["-cos(2*pi*x)*sin(2*pi*y)", "sin(2*pi*x)*cos(2*pi*y)"]
 
@@ -125,13 +126,11 @@ def test_exact_field_not_finite_stops_the_run():
 
 
 def test_taylor_green_decays_at_the_viscous_rate():
-    """The Taylor-Green vortex at 25 across to t = 2 s (cases/taylor_green.toml, 2 s of CPU): its kinetic energy's decay
-    rate against the exact 4 nu k^2 = 1.579 1/s, and the velocity error L1 / U.
-    Measured 2026-12-18 (docs/validation.md section 8): the decay +3.81 % fast here (the scheme's own dissipation at this
-    resolution; +0.87 % at 50 across, +0.02 % at 100) and L1 4.3 % at worst. Bounds: decay +1 to +6.5 %, L1 <= 6 %. With the
-    viscosity 4 % low (nu = 0.0096) the decay came out +0.05 %, and 4 % high +6.98 % with L1 7.6 %: both fail."""
-    from warpsph.config import load_case
-    from warpsph.reference import decay_scores
+    """The Taylor-Green vortex at 25 across to t = 2 s (cases/taylor_green.toml): its kinetic energy's decay rate within 5 %
+    of the exact 4 nu k^2 = 1.579 1/s and the velocity error L1 / U within 6 %: the convergence table's figures at this
+    resolution (docs/validation.md, Taylor-Green: 3.8 % and 4.3 %) with a margin, bounds a more accurate scheme meets."""
+    from warpsph.case.load import load_case
+    from warpsph.reference.scores import decay_scores
     from warpsph.simulation import Simulation
     from pathlib import Path
 
@@ -142,38 +141,39 @@ def test_taylor_green_decays_at_the_viscous_rate():
         sim.advance_to(0.1 * k)
         rows.append(sim.metrics() | {"t": sim.t})
     e = decay_scores({key: np.array([r[key] for r in rows]) for key in rows[0]})
-    assert 0.01 <= e["decay_err"] <= 0.065 and e["l1_max"] <= 0.06, e
+    assert abs(e["decay_err"]) <= 0.05 and e["l1_max"] <= 0.06, e
 
 
 def test_rate_reprojection_leaves_no_divergence_of_the_flow_behind():
     """The Taylor-Green vortex at 25 across to t = 0.25 s at half the default step (fixed by solver.dt_max). The motion of
     the particles from r^n to r* changes u^n's divergence at the rate S = -grad u : grad u^T, here
-    (2 pi U)^2 (cos 4 pi x + cos 4 pi y) (the continuum pressure source); a projection that relaxes that change at the
-    rate gamma / dt per step leaves d = keep (d + dt S) behind, i.e. (1 - gamma) dt_ref S = (dt_ref - dt) S in the steady
-    state. "rate_at_predicted" (u^n's share measured at r*) must show that amount, within 25 % (measured 0.983 of it here; 2-3 % at
-    50 across, docs/validation.md section 8.1); "rate" (at r^n) and "step" must leave under 15 % of it (measured 5 and 3 %)."""
-    from warpsph.config import load_case
-    from warpsph.integrator import assemble_ppe, update_density
+    (2 pi U)^2 (cos 4 pi x + cos 4 pi y) (the continuum pressure source); a projection that relaxed only the share gamma of
+    that change per step would leave (dt_ref - dt) S behind. The projection at a rate measures u^n's share at r^n, so the
+    change is projected whole: under 15 % of that amount is left (measured 5 %; measuring it at r* left 98 %)."""
+    import warp as wp
+
+    from warpsph.case.load import load_case
     from warpsph.simulation import Simulation
+    from warpsph.sph.viscosity import compute_velocity_gradient
     from pathlib import Path
 
     path, t_end = Path(__file__).resolve().parents[1] / "cases/taylor_green.toml", 0.25
-    dt = 0.5 * Simulation(load_case(path, ["dx=0.04"]), "cpu").stepper.reference_dt(1.0)
-    share = {}
-    for mode in ("rate", "rate_at_predicted", "step"):
-        sim = Simulation(load_case(path, ["dx=0.04", f"solver.dt_max={dt}", f"solver.reprojection={mode}"]), "cpu")
-        sim.advance_to(t_end)
-        nf = sim.state.fluid_count
-        sim.neighbors.build(sim.state.x, sim.params)
-        update_density(sim)
-        sim.v_star.assign(sim.state.v.numpy())
-        assemble_ppe(sim, 0.0, 0.0)  # the divergence of u^n at r^n, in sim.assembler.div
-        d = sim.assembler.div.numpy()[:nf].astype(np.float64)
-        x = sim.state.x.numpy()[:nf].astype(np.float64)
-        pattern = (2 * np.pi) ** 2 * math.exp(-16 * np.pi ** 2 * sim.case.nu * t_end) * (np.cos(4 * np.pi * x[:, 0]) + np.cos(4 * np.pi * x[:, 1]))
-        expected = sim.stepper.reference_dt(sim.u_max) - dt  # (1 - gamma) dt_ref [s]
-        share[mode] = (d @ pattern) / (pattern @ pattern) / expected
-    assert abs(share["rate_at_predicted"] - 1.0) < 0.25 and abs(share["rate"]) < 0.15 and abs(share["step"]) < 0.15, share
+    dt = 0.5 * Simulation(load_case(path, ["dx=0.04"]), "cpu").limits.reference_dt(1.0)
+    sim = Simulation(load_case(path, ["dx=0.04", f"solver.dt_max={dt}"]), "cpu")
+    sim.advance_to(t_end)
+    s = sim.scheme
+    nf = s.state.fluid_count
+    s.refresh()
+    grad = wp.zeros(nf, dtype=wp.mat22)
+    wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.state.x, s.state.v, s.theta, s.state.tag, s.neighbors.start,
+                                                         s.neighbors.nbr, s.params], outputs=[grad])
+    g = grad.numpy().astype(np.float64)
+    d = g[:, 0, 0] + g[:, 1, 1]  # the PPE source's difference-form divergence of u^n at r^n
+    x = s.state.x.numpy()[:nf].astype(np.float64)
+    pattern = (2 * np.pi) ** 2 * math.exp(-16 * np.pi ** 2 * sim.case.nu * t_end) * (np.cos(4 * np.pi * x[:, 0]) + np.cos(4 * np.pi * x[:, 1]))
+    expected = sim.limits.reference_dt(sim.u_max) - dt  # (1 - gamma) dt_ref [s]
+    share = (d @ pattern) / (pattern @ pattern) / expected
+    assert abs(share) < 0.15, share
 
 
 @pytest.mark.parametrize("text", ["-(x < 0.5)", "(x < 0.5) - (y < 0.5)", "where(x > 0.5, 1, 0) * 2"])
@@ -201,7 +201,7 @@ def _resume_folder(tmp_path, case_or_dict):
     """A run folder with a (dummy) checkpoint and the given resolved case (a Case, or a dict written as TOML)."""
     import tomli_w
 
-    from warpsph.io.run import resolved_toml
+    from warpsph.output.folder import resolved_toml
 
     out = tmp_path / "run"
     (out / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -216,10 +216,11 @@ def test_resume_refuses_a_changed_start(tmp_path):
     """A resume restores the checkpoint's particles and rewrites resolved.toml, so resuming with another start (jitter, seed,
     initial velocity), another dx, physics or scheme is refused with one line naming the key (resolved.toml would otherwise
     record a run that never ran); the end time, the outputs and the PPE solver may change."""
-    from warpsph.io.run import OutputError, RunWriter
+    from warpsph.errors import OutputError
+    from warpsph.output.folder import RunWriter
 
     out = _resume_folder(tmp_path, periodic_case(jitter=0.05, seed=1))
-    for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_precond": "jacobi"}},
+    for same in ({}, {"t_end": 9.0, "output": {"every": 0.3, "vtk": False}, "solver": {"ppe_tol": 1e-10, "ppe_maxiter": 50}},
                  {"metrics": ["v_max", "compressive"]}):
         RunWriter(out, periodic_case(jitter=0.05, seed=1, **same), "cpu", resume=True).check_folder()  # fine
     for over, key in (({"jitter": 0.1}, "jitter"), ({"seed": 2}, "seed"),
@@ -234,7 +235,8 @@ def test_resume_refuses_a_changed_start(tmp_path):
 
 def test_resume_compares_the_scene_not_the_text(tmp_path):
     """A default wall listed or left out is the same wall; a phase or wall the other side lacks is refused, naming it."""
-    from warpsph.io.run import OutputError, RunWriter
+    from warpsph.errors import OutputError
+    from warpsph.output.folder import RunWriter
 
     box = {"domain": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, False]}}
     out = _resume_folder(tmp_path, periodic_case(**box))
@@ -252,7 +254,8 @@ def test_resume_of_an_older_run_fills_its_missing_keys(tmp_path):
     0 (so a resume with jitter = 0.05 is refused) and a missing density_relaxation in a scene without surface tension as 0."""
     import tomllib
 
-    from warpsph.io.run import OutputError, RunWriter, resolved_toml
+    from warpsph.errors import OutputError
+    from warpsph.output.folder import RunWriter, resolved_toml
 
     old = tomllib.loads(resolved_toml(periodic_case(), "cpu"))
     for k in ("jitter", "seed"):
@@ -266,39 +269,30 @@ def test_resume_of_an_older_run_fills_its_missing_keys(tmp_path):
         RunWriter(out, periodic_case(solver={"density_relaxation": 0.01}), "cpu", resume=True).check_folder()
 
 
-def test_resume_of_a_run_from_before_the_hydrostatic_split(tmp_path):
-    """A one-fluid run whose resolved.toml predates solver.hydrostatic had the gravity on its particles ("full"): with
-    gravity across a wall, a resume under today's default ("split") is refused naming the key, and one with
-    solver.hydrostatic = "full" continues it; without such gravity (a periodic box, or gravity along a periodic
-    direction) the two forms are one computation, and the resume under the default goes on."""
+def test_resume_of_a_retired_scheme_variant_is_refused(tmp_path):
+    """A run whose resolved.toml names a scheme variant this version retired is not resumed under today's scheme, which
+    would record the run as one scheme: one line names the key; the same file with the variant at its old default resumes."""
     import tomllib
 
-    from warpsph.io.run import OutputError, RunWriter, resolved_toml
+    from warpsph.errors import OutputError
+    from warpsph.output.folder import RunWriter, resolved_toml
 
-    box = {"domain": {"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, False]}}
-    for gravity, walled in (([0.0, -9.81], True), ([1.0, 0.0], False)):
-        old = tomllib.loads(resolved_toml(periodic_case(**box, gravity=gravity, solver={"hydrostatic": "full"}), "cpu"))
-        old["solver"].pop("hydrostatic")
-        out = _resume_folder(tmp_path / str(walled), old)
-        today = RunWriter(out, periodic_case(**box, gravity=gravity), "cpu", resume=True)
-        if walled:
-            with pytest.raises(OutputError, match=re.escape("--resume: solver.hydrostatic = 'split' differs from the run's 'full'")):
-                today.check_folder()
-        else:
-            today.check_folder()
-        RunWriter(out, periodic_case(**box, gravity=gravity, solver={"hydrostatic": "full"}), "cpu", resume=True).check_folder()
-    out = _resume_folder(tmp_path / "tg", {k: v for k, v in tomllib.loads(resolved_toml(periodic_case(), "cpu")).items()})
-    RunWriter(out, periodic_case(), "cpu", resume=True).check_folder()
+    old = tomllib.loads(resolved_toml(periodic_case(), "cpu"))
+    old["solver"]["reprojection"] = "step"
+    out = _resume_folder(tmp_path / "a", old)
+    with pytest.raises(OutputError, match=re.escape("--resume: the run used solver.reprojection = 'step'")):
+        RunWriter(out, periodic_case(), "cpu", resume=True).check_folder()
+    old["solver"]["reprojection"] = "rate"
+    RunWriter(_resume_folder(tmp_path / "b", old), periodic_case(), "cpu", resume=True).check_folder()
 
 
 def test_metrics_do_not_depend_on_their_order():
     """After a step a one-phase scene's number density is the predicted positions' (the step's PPE needed it there): the
-    metrics read it at the current positions whatever their order (before, "disorder" listed before "compressive" read the
-    stale one: theta_spread 0.04237 against 0.04167)."""
+    metrics read it at the current positions whatever their order."""
     from pathlib import Path
 
     from warpsph import metrics
-    from warpsph.config import load_case
+    from warpsph.case.load import load_case
     from warpsph.simulation import Simulation
 
     sim = Simulation(load_case(Path(__file__).resolve().parents[1] / "cases/taylor_green.toml", ["dx=0.04"]), "cpu")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsph.kernels import dw_quintic, grad_w_quintic, w_quintic
+from warpsph.sph.kernel import dw_quintic, grad_w_quintic, w_quintic
 
 
 @wp.kernel
@@ -80,7 +80,7 @@ def test_gradient_consistency(device):
 def test_viscous_stability_limit_of_the_lattice_laplacian():
     """config.VISC_STABLE is below 2 / (lambda_max h^2) of Morris' Laplacian on a lattice (forward Euler)."""
     from helpers import dw_quintic_np as dw
-    from warpsph.config import VISC_STABLE
+    from warpsph.case.checks import VISC_STABLE
 
     for hf in (0.9, 1.0, 1.5, 2.0):
         h, n = hf, 7

@@ -32,10 +32,10 @@ def _check(sim, jitter_seed=1):
             x[:nf, ax] = c.domain.lower[ax] + np.mod(x[:nf, ax] - c.domain.lower[ax], c.domain.upper[ax] - c.domain.lower[ax])
     # put some particles at negative coordinates / exactly on the seam
     s.x.assign(x)
-    sim.neighbors.build(s.x, sim.params)
-    start = sim.neighbors.start.numpy()
-    nbr = sim.neighbors.nbr.numpy()
-    ref = _brute(x.astype(np.float64), nf, sim.params.radius * (1 - 1e-6), c.domain.lower, c.domain.upper, c.domain.periodic)
+    sim.scheme.neighbors.build(s.x, sim.scheme.params)
+    start = sim.scheme.neighbors.start.numpy()
+    nbr = sim.scheme.neighbors.nbr.numpy()
+    ref = _brute(x.astype(np.float64), nf, sim.scheme.params.radius * (1 - 1e-6), c.domain.lower, c.domain.upper, c.domain.periodic)
     for i in range(nf):
         got = nbr[start[i]:start[i + 1]].tolist()
         assert len(got) == len(set(got)), f"duplicate neighbours of {i}"

@@ -4,18 +4,20 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from helpers import box_case, dw_quintic_np
-from warpsph.integrator import assemble_ppe, correct_velocities, solve_ppe, update_density
-from warpsph.projection import compute_divergence
-from warpsph.simulation import Simulation
 import warp as wp
+
+from helpers import box_case, dw_quintic_np
+from warpsph.ppe.host import HostPressureSolver
+from warpsph.ppe.system import csr_from_system
+from warpsph.simulation import Simulation
+from warpsph.sph.viscosity import compute_velocity_gradient
 
 
 def _setup(device, dx=0.025, **over):
     sim = Simulation(box_case(dx=dx, **over), device)
-    sim.dt_array.fill_(1e-3)
-    sim.neighbors.build(sim.state.x, sim.params)
-    update_density(sim)
+    sim.scheme.dt.fill_(1e-3)
+    sim.scheme.neighbors.build(sim.state.x, sim.scheme.params)
+    sim.scheme.update_density()
     return sim
 
 
@@ -25,8 +27,33 @@ def _disorder(sim, rng, amplitude=0.2):
     x = sim.state.x.numpy().copy()
     x[:nf] += rng.uniform(-amplitude, amplitude, (nf, 2)) * sim.case.dx
     sim.state.x.assign(x)
-    sim.neighbors.build(sim.state.x, sim.params)
-    update_density(sim)
+    sim.scheme.neighbors.build(sim.state.x, sim.scheme.params)
+    sim.scheme.update_density()
+
+
+def assemble_ppe(sim, alpha: float = 0.0, keep: float = 0.0):
+    """The scheme's PPE at its current state as host copies (A, b), its system kept in sim.last_system for solve_ppe."""
+    s = sim.scheme
+    sim.last_system = s.assembler.assemble(s.state, s.theta, s.v_star, s.x_old, s.neighbors, s.params, s.dt, alpha, keep)
+    A, b = csr_from_system(sim.last_system)
+    return sp.csr_matrix(A, copy=True), b.copy()
+
+
+def solve_ppe(sim):
+    """Solve the system assemble_ppe left, with the scheme's own solver (the pressure into the particles' p)."""
+    s = sim.scheme
+    return s.pressure.solve(sim.last_system, s.theta, s.state.p)
+
+
+def divergence(sim, v) -> np.ndarray:
+    """The difference-form divergence of the fluid particles' field v (the PPE source's) at the current neighbours."""
+    s = sim.scheme
+    nf = s.state.fluid_count
+    grad = wp.zeros(nf, dtype=wp.mat22, device=sim.device)
+    wp.launch(compute_velocity_gradient, dim=nf, inputs=[s.state.x, v, s.theta, s.state.tag, s.neighbors.start,
+                                                         s.neighbors.nbr, s.params], outputs=[grad], device=sim.device)
+    g = grad.numpy().astype(np.float64)
+    return g[:, 0, 0] + g[:, 1, 1]
 
 
 def _interior(x, margin, lo=(0, 0), hi=(1, 1)):
@@ -51,7 +78,7 @@ def test_manufactured_laplacian(device):
     nf = sim.state.fluid_count
     x = sim.state.x.numpy()[:nf].astype(np.float64)
     p = (x**2).sum(1)
-    vol = 1.0 / sim.theta.numpy()[:nf]
+    vol = 1.0 / sim.scheme.theta.numpy()[:nf]
     lap = -(A @ p) / vol
     inner = _interior(x, 3.5 * sim.case.h)
     assert np.all(np.abs(lap[inner] - 4.0) < 0.08)
@@ -65,18 +92,16 @@ def test_solve_reaches_tolerance_and_projects(device):
     u = np.zeros((sim.state.particle_count, 2), np.float32)
     u[:nf, 0] = -np.pi * np.sin(np.pi * x[:, 0]) * np.cos(np.pi * x[:, 1])
     u[:nf, 1] = -np.pi * np.cos(np.pi * x[:, 0]) * np.sin(np.pi * x[:, 1])
-    sim.v_star.assign(u)
-    A, b = assemble_ppe(sim)
-    div0 = sim.assembler.div.numpy()[:nf].copy()
-    rep = solve_ppe(sim, A, b)
+    sim.scheme.v_star.assign(u)
+    assemble_ppe(sim)
+    div0 = divergence(sim, sim.scheme.v_star)
+    rep = solve_ppe(sim)
     assert rep.converged and rep.residual <= sim.case.solver.ppe_tol
-    correct_velocities(sim)
-    div1 = wp.zeros(nf, dtype=float, device=device)
-    s, nl = sim.state, sim.neighbors
-    wp.launch(compute_divergence, dim=nf, inputs=[s.x, sim.v_new, sim.theta, s.tag, nl.start, nl.nbr, sim.params], outputs=[div1], device=device)
+    sim.scheme.correct_velocities(0.0)
+    div1 = divergence(sim, sim.scheme.v_new)
     inner = _interior(x, 3.5 * sim.case.h)
     r0 = np.sqrt(np.mean(div0[inner] ** 2))
-    r1 = np.sqrt(np.mean(div1.numpy()[inner] ** 2))
+    r1 = np.sqrt(np.mean(div1[inner] ** 2))
     assert r1 < 0.05 * r0, (r0, r1)
 
 
@@ -87,24 +112,23 @@ def test_warm_start_takes_fewer_iterations(device):
     rng = np.random.default_rng(3)
     u = np.zeros((sim.state.particle_count, 2), np.float32)
     u[:nf] = rng.normal(size=(nf, 2))
-    sim.v_star.assign(u)
-    A, b = assemble_ppe(sim)
-    rep0 = solve_ppe(sim, A, b)
-    rep1 = solve_ppe(sim, A, b)
+    sim.scheme.v_star.assign(u)
+    assemble_ppe(sim)
+    rep0 = solve_ppe(sim)
+    rep1 = solve_ppe(sim)
     assert rep1.iterations < rep0.iterations
 
 
 def test_hydrostatic_tank(device):
-    """A closed tank at rest, the gravity on the particles (solver.hydrostatic = "full", the form of every two-phase
+    """A closed tank at rest with the gravity on the particles (two phases of one density: the form of every two-phase
     scene): one step gives p = rho g (y_mean - y) within 0.1 % of rho g H, and |u| <= 2e-3 g dt. 2e-3 is the lattice's
-    gradient-consistency error (test_kernels): the correction removes g dt up to it. (Under the one-fluid default "split"
-    the PPE carries no hydrostatic pressure at all: tests/test_stability.py::test_tank_at_rest_stays_at_rest.)
+    gradient-consistency error (test_kernels): the correction removes g dt up to it. (One fluid takes the hydrostatic
+    split, and the PPE then carries no hydrostatic pressure at all: tests/test_stability.py::test_tank_at_rest_stays_at_rest.)
     """
-    from warpsph.integrator import step
-
-    sim = Simulation(box_case(dx=0.025, gravity=[0.0, -9.81], nu=1e-3, phase=[{"name": "water", "rho0": 1000.0}],
-                              solver={"hydrostatic": "full"}), device)
-    step(sim, 1e-3)
+    water = [{"name": "water", "rho0": 1000.0}, {"name": "tracer", "rho0": 1000.0,
+                                                 "fill": {"box": {"lower": [0.4, 0.4], "upper": [0.6, 0.6]}}}]
+    sim = Simulation(box_case(dx=0.025, gravity=[0.0, -9.81], nu=1e-3, phase=water), device)
+    sim.scheme.step(1e-3, 1.0, 0.0)
     f = sim.fields()
     fl = f["tag"] == 0
     y = f["x"][fl, 1]
@@ -120,30 +144,26 @@ def test_amg_failure_falls_back_to_the_other_hierarchy(caplog):
     kind and 5x the iterations (with a warning) instead of stopping the run; a system that needs more still fails."""
     import logging
 
-    from warpsph.ppe.solve import PressureSolver
-
     n = 60
     lap = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tolil()
     lap[0, 0] = lap[n - 1, n - 1] = 1.0  # Neumann: singular, constants as null space
     A = sp.csr_matrix(sp.kronsum(lap, lap))
     rng = np.random.default_rng(0)
     b = rng.standard_normal(A.shape[0])
-    x0, vol = np.zeros_like(b), np.ones_like(b)
+    vol = np.ones_like(b)
     with caplog.at_level(logging.WARNING, logger="warpsph"):
-        _, rep = PressureSolver(tol=1e-8, maxiter=3, precond="amg").solve(A, b, x0, vol)
+        _, rep = HostPressureSolver(len(b), tol=1e-8, maxiter=3, kind="amg").solve_csr(A, b, vol)
     assert rep.converged and rep.residual <= 1e-8 and rep.iterations > 3
     assert any("retrying this step" in r.message for r in caplog.records)
-    _, rep = PressureSolver(tol=1e-8, maxiter=1, precond="amg").solve(A, b, x0, vol)
+    _, rep = HostPressureSolver(len(b), tol=1e-8, maxiter=1, kind="amg").solve_csr(A, b, vol)
     assert not rep.converged
 
 
 def test_split_fluid_stops_with_a_diagnostic():
     """A fluid particle out of every other's reach makes the PPE singular beyond its constant null vector.
-    The direct (LU) path used for small systems used to end the run with SuperLU's traceback ("Factor is exactly
-    singular", a low-viscosity static bubble after it diverged, docs/stability.md 2.1) and the AMG path with "did not
-    reach ppe_tol"; both now raise PPEError, which the simulation reports as a one-line stop naming the number of
-    groups."""
-    from warpsph.ppe.solve import PPEError, PressureSolver
+    Both the direct (LU) path used for small systems and the AMG path raise PPEError, which the simulation reports as a
+    one-line stop naming the number of groups (not SuperLU's traceback, "Factor is exactly singular")."""
+    from warpsph.errors import PPEError
 
     n = 10
     lap = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tolil()
@@ -152,10 +172,10 @@ def test_split_fluid_stops_with_a_diagnostic():
     # a particle with no neighbour left: its row (diagonal = minus the sum of the off-diagonals) is zero
     A = sp.csr_matrix(sp.block_diag([one, sp.csr_matrix((1, 1))]))
     b = np.random.default_rng(1).standard_normal(A.shape[0])
-    for precond in ("lu", "amg"):  # the direct path fails outright, AMG-CG cannot converge: the same diagnosis
+    for kind in ("lu", "amg"):  # the direct path fails outright, AMG-CG cannot converge: the same diagnosis
         with pytest.raises(PPEError, match="form 2 groups"):
-            PressureSolver(precond=precond, maxiter=20).solve(A, b, np.zeros_like(b), np.ones_like(b))
-    _, rep = PressureSolver(precond="lu").solve(sp.csr_matrix(one), b[: n * n], np.zeros(n * n), np.ones(n * n))
+            HostPressureSolver(len(b), 1e-8, 20, kind=kind).solve_csr(A, b, np.ones_like(b))
+    _, rep = HostPressureSolver(n * n, 1e-8, 200, kind="lu").solve_csr(sp.csr_matrix(one), b[: n * n], np.ones(n * n))
     assert rep.converged  # one connected box: solved
 
 
@@ -164,32 +184,31 @@ def test_device_solver_matches_host(device, graph):
     """The device AMG-PCG (ELL storage, scalars on the device; eager or replayed as one captured graph) reaches the
     tolerance on a disordered two-step sequence and gives the host solver's pressure; the replay of a graph captured
     on the first matrix solves the second one (same arrays, new values). On CUDA this is the CUDA-graph path."""
-    from warpsph.ppe.device_amg import DevicePressureSolver
-    from warpsph.ppe.solve import PressureSolver, csr_from_system
+    from warpsph.ppe.device import DevicePressureSolver
 
     dev = device
     sim = _setup(dev, dx=0.02)
     nf = sim.state.fluid_count
     rng = np.random.default_rng(1)
     x0 = sim.state.x.numpy()
-    solver = DevicePressureSolver(nf, dev, 1e-8, 200, 1.5, 100, graph=graph)
+    solver = DevicePressureSolver(nf, dev, 1e-8, 200, graph=graph)
     p_out = wp.zeros(nf, dtype=float, device=dev)
     for k in range(2):
         x = x0.copy()
         x[:nf] += rng.uniform(-0.15, 0.15, (nf, 2)) * sim.case.dx
         sim.state.x.assign(x)
-        sim.neighbors.build(sim.state.x, sim.params)
-        update_density(sim)
+        sim.scheme.neighbors.build(sim.state.x, sim.scheme.params)
+        sim.scheme.update_density()
         u = np.zeros((sim.state.particle_count, 2), np.float32)
         u[:nf, 0] = np.sin(np.pi * x[:nf, 0]) * np.cos(3 * x[:nf, 1] + k)
         u[:nf, 1] = np.cos(2 * x[:nf, 0] - k)
-        sim.v_star.assign(u)
-        system = sim.assembler.assemble(sim.state, sim.theta, sim.v_star, sim.neighbors, sim.params, sim.dt_array, 0.0)
-        A, b = csr_from_system(system)
-        A, b = sp.csr_matrix(A, copy=True), b - b.mean()
-        vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
-        p_host, _ = PressureSolver(1e-10, 200, precond="amg").solve(A, b.copy(), np.zeros(nf), vol)
-        rep = solver.solve(system, sim.theta, p_out)
+        sim.scheme.v_star.assign(u)
+        A, b = assemble_ppe(sim)
+        system = sim.last_system
+        b = b - b.mean()
+        vol = 1.0 / sim.scheme.theta.numpy()[:nf].astype(np.float64)
+        p_host, _ = HostPressureSolver(nf, 1e-10, 200, kind="amg").solve_csr(A, b.copy(), vol)
+        rep = solver.solve(system, sim.scheme.theta, p_out)
         p = solver.p.numpy()
         assert rep.converged and rep.iterations > 0 and rep.rebuilt == (k == 0)
         assert np.linalg.norm(b - A @ p) <= 1e-7 * np.linalg.norm(b)  # the solver's check: 10 x ppe_tol
@@ -203,7 +222,7 @@ def test_device_solver_matches_host(device, graph):
 def test_device_matrix_layouts_match_scipy(device):
     """DeviceMatrix stores an evenly filled matrix as column-major ELL and one with a long row as CSR; both give
     scipy's alpha A x + beta y, the damped-Jacobi sweep and the inverse diagonal."""
-    from warpsph.ppe.device_amg import DeviceMatrix
+    from warpsph.ppe.device import DeviceMatrix
 
     rng = np.random.default_rng(3)
     m = 17
@@ -232,53 +251,51 @@ def test_density_relaxation_term_of_the_right_hand_side():
     """With u* = 0, no gravity and fixed walls the only right-hand side is the density-invariance term:
     b_a = -V_a alpha_dt (1 - Theta_a cell) / dt^2 (Asai et al. 2012), so a compressed particle (Theta cell > 1) gets a
     positive b, i.e. a pressure above its neighbours' (A is positive semi-definite). alpha = 0 gives b = 0.
-    alpha_dt = alpha gamma^2, gamma = min(1, dt / dt_ref), with the projection at a rate (the default; alpha gamma with
-    "step"): a step shorter than the default coefficients' step dt_ref removes proportionally less (Simulation.ppe_shares)."""
+    alpha_dt = alpha gamma^2, gamma = min(1, dt / dt_ref): a step shorter than the default coefficients' step dt_ref removes
+    proportionally less (Scheme.ppe_shares)."""
     rng = np.random.default_rng(3)
     for alpha in (0.0, 0.1):
         sim = Simulation(box_case(solver={"density_relaxation": alpha}), "cpu")
         nf = sim.state.fluid_count
         _disorder(sim, rng)
-        sim.v_star.zero_()
-        dt_ref = sim.stepper.reference_dt(0.0)
+        sim.scheme.v_star.zero_()
+        dt_ref = sim.limits.reference_dt(0.0)
         assert dt_ref == pytest.approx(0.125 * 0.05**2 / 0.01)  # the viscous bound with the default solver.visc
         for dt, share in ((2 * dt_ref, 1.0), (dt_ref, 1.0), (dt_ref / 4, 0.25**2)):
-            sim.dt_array.fill_(dt)
-            assert sim.ppe_shares(sim.step_fraction(dt))[0] == pytest.approx(alpha * share)
-            _, b = assemble_ppe(sim)
-            theta = sim.theta.numpy()[:nf].astype(np.float64)
-            expect = -(1.0 / theta) * alpha * share * (1.0 - theta * sim.params.wall_volume) / dt**2
+            sim.scheme.dt.fill_(dt)
+            shares = sim.scheme.ppe_shares(sim.step_fraction(dt))
+            assert shares[0] == pytest.approx(alpha * share)
+            _, b = assemble_ppe(sim, *shares)
+            theta = sim.scheme.theta.numpy()[:nf].astype(np.float64)
+            expect = -(1.0 / theta) * alpha * share * (1.0 - theta * sim.scheme.params.wall_volume) / dt**2
             assert np.allclose(b, expect, rtol=1e-4, atol=1e-9 * max(1.0, np.abs(expect).max()))
             if alpha > 0:  # compressed rows (Theta cell > 1) get b > 0, expanded ones b < 0
-                assert np.abs(b).max() > 0 and np.all(b * (theta * sim.params.wall_volume - 1.0) >= 0)
+                assert np.abs(b).max() > 0 and np.all(b * (theta * sim.scheme.params.wall_volume - 1.0) >= 0)
 
 
 def test_density_relaxation_rate_does_not_follow_the_step_coefficients():
     """Halving solver.visc (the limit that rules this box) halves the steps but not the reference step, so the
-    density-invariance coefficient per step falls with gamma = 1/2: to alpha gamma with "step" (its rate alpha_dt / dt
-    stays the same) and to alpha gamma^2 with "rate", where the term's velocity builds up over 1 / gamma steps (so
-    alpha_dt / (gamma dt) stays the same). At the default coefficients the step is the reference step, landed on the
-    output time the same way: gamma is exactly 1."""
-    for mode, per in (("step", lambda g, dt: dt), ("rate", lambda g, dt: g * dt)):
-        rates = []
-        for visc in (0.125, 0.0625):
-            sim = Simulation(box_case(t_end=1.0, solver={"density_relaxation": 0.02, "visc": visc, "reprojection": mode}), "cpu")
-            dt, limit = sim.choose_dt(sim.case.t_end)
-            assert limit == "viscous" and dt < 0.13 * 0.05**2 / 0.01
-            gamma = sim.step_fraction(dt, landed=True)
-            assert gamma == (1.0 if visc == 0.125 else pytest.approx(0.5, rel=0.01))
-            rates.append(sim.ppe_shares(gamma)[0] / per(gamma, dt))
-            assert sim.ppe_shares(sim.step_fraction(dt))[0] <= 0.02
-            assert sim.stepper.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
-        assert rates[1] == pytest.approx(rates[0], rel=1e-12)
+    density-invariance coefficient per step falls to alpha gamma^2 with gamma = 1/2: the term's velocity builds up over
+    1 / gamma steps, so alpha_dt / (gamma dt) stays the same. At the default coefficients the step is the reference step,
+    landed on the output time the same way: gamma is exactly 1."""
+    rates = []
+    for visc in (0.125, 0.0625):
+        sim = Simulation(box_case(t_end=1.0, solver={"density_relaxation": 0.02, "visc": visc}), "cpu")
+        dt, limit = sim.choose_dt(sim.case.t_end)
+        assert limit == "viscous" and dt < 0.13 * 0.05**2 / 0.01
+        gamma = sim.step_fraction(dt, landed=True)
+        assert gamma == (1.0 if visc == 0.125 else pytest.approx(0.5, rel=0.01))
+        rates.append(sim.scheme.ppe_shares(gamma)[0] / (gamma * dt))
+        assert sim.scheme.ppe_shares(sim.step_fraction(dt))[0] <= 0.02
+        assert sim.limits.reference_dt(0.0) == pytest.approx(0.125 * 0.05**2 / 0.01)
+    assert rates[1] == pytest.approx(rates[0], rel=1e-12)
 
 
 def test_step_share_holds_up_to_every_output_time():
     """At half the default step every step of a run is half the reference step, the last ones before each output time
-    too (gamma = 0.5 within what landing the steps on the output times changes). Until 2026-12-18 the reference step
-    was landed on the time left, so the last step before every output had gamma = 1 (a full projection of u^n just
-    before the metrics were sampled: Hysing TC1's v_c at the outputs 1-2 % low at a quarter step, docs/validation.md
-    section 2.15); the default coefficients keep gamma = 1 exactly."""
+    too (gamma = 0.5 within what landing the steps on the output times changes; a reference step landed on the time left
+    would give the last step before every output gamma = 1, a full projection of u^n just before the metrics are
+    sampled); the default coefficients keep gamma = 1 exactly."""
     for visc, share in ((0.125, 1.0), (0.0625, 0.5)):
         sim = Simulation(box_case(t_end=0.2, solver={"visc": visc}), "cpu")  # dt_ref = 0.03125 s (viscous)
         gammas = []
@@ -295,151 +312,107 @@ def test_step_share_holds_up_to_every_output_time():
 
 def test_density_relaxation_converges_in_the_step_with_the_projection_at_a_rate():
     """A disordered periodic box at rest, alpha = 0.1, no shifting: only the density-invariance term moves the particles.
-    The rms number-density error after 0.5 s in steps of gamma = 1, 1/2, 1/4 of the reference step (integrator.step with
-    that gamma). With alpha_dt = alpha gamma^2 under "rate" (the default) it converges as the step shrinks (measured
-    2026-12-17: 0.03243, 0.03229, 0.03223, changes of 0.4 % and 0.2 %); with alpha gamma the term's velocity, of which each
-    step keeps 1 - gamma, built up and relaxed the box 2.4x further at gamma = 1/4 (0.03243, 0.02105, 0.01362). (The seed's
-    "step", which projects all of u^n every step, has a step dependence of its own, docs/validation.md section 2.6: 0.03243,
-    0.02680, 0.02215 with alpha gamma.) Bound: 2 % between gamma = 1 and 1/4, and changes that shrink."""
-    from warpsph.integrator import step
+    The rms number-density error after 0.5 s in steps of gamma = 1, 1/2, 1/4 of the reference step. With alpha_dt = alpha
+    gamma^2 it converges as the step shrinks (measured 0.03243, 0.03229, 0.03223; with alpha gamma the term's velocity,
+    of which each step keeps 1 - gamma, built up and relaxed the box 2.4x further at gamma = 1/4). Bound: 2 % between
+    gamma = 1 and 1/4, and changes that shrink."""
 
-    def error_after(mode, gamma):
+    def error_after(gamma):
         case = box_case(t_end=0.5, shifting={"enabled": False}, domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]},
-                        solver={"density_relaxation": 0.1, "reprojection": mode})
+                        solver={"density_relaxation": 0.1})
         sim = Simulation(case, "cpu")
         nf = sim.state.fluid_count
         x = sim.state.x.numpy().copy()
         x[:nf] += np.random.default_rng(11).uniform(-0.2, 0.2, (nf, 2)) * case.dx
         sim.state.x.assign(x)
-        dt = gamma * sim.stepper.reference_dt(0.0)
+        dt = gamma * sim.limits.reference_dt(0.0)
         for _ in range(round(0.5 / dt)):
-            step(sim, dt, "", gamma)
-        sim.refresh_diagnostics()
-        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
+            sim.scheme.step(dt, gamma, 0.0)
+        sim.scheme.refresh()
+        th = sim.scheme.theta.numpy()[:nf] * sim.scheme.params.wall_volume
         return float(np.sqrt(np.mean((th - th.mean()) ** 2)))
 
-    e = [error_after("rate", g) for g in (1.0, 0.5, 0.25)]
+    e = [error_after(g) for g in (1.0, 0.5, 0.25)]
     assert e[0] > 0.02  # an error left to compare (0.067 at the start)
     assert abs(e[2] / e[0] - 1) < 0.02 and abs(e[2] - e[1]) <= abs(e[1] - e[0]), e
 
 
-def test_density_relaxation_as_a_position_correction(device):
-    """solver.density_relaxation_form = "position": the term gets its own solve on the PPE's matrix and moves the particles
-    by -dt^2 grad p_alpha / rho, leaving the velocity alone. A disordered periodic box at rest (alpha = 0.1, no shifting): the
-    velocity stays zero (nothing else drives it) while the number-density error falls, the same after 0.5 s in steps of
-    gamma = 1 and 1/4 (alpha gamma: no velocity builds up). Measured 2026-12-17 (CPU): 0.0423 / 0.0425 (gamma = 1, 1/4) from
-    0.0668; the velocity form relaxes further at the same alpha (0.0324), its term's velocity also moving the particles in the
-    next step's prediction and position update. Bounds: 2 % between the steps, a fall below 75 % of the start."""
-    from warpsph.integrator import step
-
-    def run(form, gamma, backend="auto"):
-        case = box_case(t_end=0.5, shifting={"enabled": False}, domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]},
-                        solver={"density_relaxation": 0.1, "density_relaxation_form": form, "ppe_backend": backend})
-        sim = Simulation(case, device)
-        nf = sim.state.fluid_count
-        x = sim.state.x.numpy().copy()
-        x[:nf] += np.random.default_rng(11).uniform(-0.2, 0.2, (nf, 2)) * case.dx
-        sim.state.x.assign(x)
-        sim.refresh_diagnostics()
-        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
-        e0 = float(np.sqrt(np.mean((th - th.mean()) ** 2)))
-        dt = gamma * sim.stepper.reference_dt(0.0)
-        for _ in range(round(0.5 / dt)):
-            step(sim, dt, "", gamma)
-        sim.refresh_diagnostics()
-        th = sim.theta.numpy()[:nf] * sim.params.wall_volume
-        return e0, float(np.sqrt(np.mean((th - th.mean()) ** 2))), float(np.abs(sim.state.v.numpy()[:nf]).max())
-
-    e0, e_pos, v_pos = run("position", 1.0)
-    _, e_pos4, v_pos4 = run("position", 0.25)
-    _, e_vel, v_vel = run("velocity", 1.0)
-    assert v_vel > 1e-3 and v_pos < 1e-6 and v_pos4 < 1e-6  # the velocity form moves the fluid; the position form does not
-    assert e_pos < 0.75 * e0 and abs(e_pos4 / e_pos - 1) < 0.02 and e_vel < e_pos, (e0, e_pos, e_pos4, e_vel)
-    other = "host" if device.startswith("cuda") else "device"  # the term's own solve on the other PPE backend
-    _, e_other, v_other = run("position", 1.0, other)
-    assert v_other < 1e-6 and abs(e_other / e_pos - 1) < 1e-3, (e_other, e_pos)
-
-
 def test_reprojection_takes_gamma_of_the_old_velocity():
-    """solver.reprojection = "rate": the source is that of u* - (1 - gamma) u^n, in the divergence and in the walls'
-    Neumann jump, so with no gravity and fixed walls b is linear: b(u^n, u*) = b_step(u* - u^n) + gamma b_step(u^n)
-    (here r^n = r*, so "rate" and "rate_at_predicted" agree; where they differ: the next test).
-    "step" (the seed) keeps all of u^n whatever the step; at gamma = 1 all are the same."""
+    """The projection at a rate: the source is that of u* - (1 - gamma) u^n, in the divergence and in the walls' Neumann
+    jump, so with no gravity and fixed walls b is linear: b(u^n, u*) = b_seed(u* - u^n) + gamma b_seed(u^n) (here
+    r^n = r*; where they differ: the next test). At gamma = 1 it is the seed's projection."""
     rng = np.random.default_rng(5)
-    for mode in ("rate", "rate_at_predicted", "step"):
-        sim = Simulation(box_case(solver={"reprojection": mode}), "cpu")
-        nf = sim.state.fluid_count
-        _disorder(sim, rng)
-        sim.x_old.assign(sim.state.x.numpy()[:nf])
-        n = sim.state.particle_count
-        u_old = np.zeros((n, 2), np.float32)
-        u_old[:nf] = rng.uniform(-1.0, 1.0, (nf, 2))
-        inc = np.zeros((n, 2), np.float32)
-        inc[:nf] = rng.uniform(-0.1, 0.1, (nf, 2))
-        dt_ref = sim.stepper.reference_dt(0.0)
+    sim = Simulation(box_case(), "cpu")
+    nf = sim.state.fluid_count
+    _disorder(sim, rng)
+    sim.scheme.x_old.assign(sim.state.x.numpy()[:nf])
+    n = sim.state.particle_count
+    u_old = np.zeros((n, 2), np.float32)
+    u_old[:nf] = rng.uniform(-1.0, 1.0, (nf, 2))
+    inc = np.zeros((n, 2), np.float32)
+    inc[:nf] = rng.uniform(-0.1, 0.1, (nf, 2))
+    dt_ref = sim.limits.reference_dt(0.0)
 
-        def rhs(v_old, v_star, dt):
-            sim.state.v.assign(v_old)
-            sim.v_star.assign(v_star)
-            sim.dt_array.fill_(dt)
-            return assemble_ppe(sim)[1].copy()
+    def rhs(v_old, v_star, dt):
+        sim.state.v.assign(v_old)
+        sim.scheme.v_star.assign(v_star)
+        sim.scheme.dt.fill_(dt)
+        return assemble_ppe(sim, *sim.scheme.ppe_shares(sim.step_fraction(dt)))[1]
 
-        for share in (1.0, 0.25):
-            dt = share * dt_ref
-            gamma = 1.0 if mode == "step" else share
-            assert sim.ppe_shares(sim.step_fraction(dt))[1] == pytest.approx(1.0 - gamma)
-            b = rhs(u_old, u_old + inc, dt)
-            zero = np.zeros_like(u_old)
-            expect = rhs(zero, inc, dt) + gamma * rhs(zero, u_old, dt)
-            assert np.abs(rhs(zero, u_old, dt)).max() > 0  # u^n has a divergence and wall-normal velocity here
-            assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max())
+    for share in (1.0, 0.25):
+        dt = share * dt_ref
+        gamma = share
+        assert sim.scheme.ppe_shares(sim.step_fraction(dt))[1] == pytest.approx(1.0 - gamma)
+        b = rhs(u_old, u_old + inc, dt)
+        zero = np.zeros_like(u_old)
+        expect = rhs(zero, inc, dt) + gamma * rhs(zero, u_old, dt)
+        assert np.abs(rhs(zero, u_old, dt)).max() > 0  # u^n has a divergence and wall-normal velocity here
+        assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max())
 
 
 def test_rate_reprojection_takes_the_old_velocity_where_it_was():
-    """Under "rate" the share of u^n left out of the source is u^n's divergence at its own positions r^n, so the change of
-    that divergence as the particles move to r* (the flow's own pressure source: -grad u : grad u^T in the continuum)
-    is projected whole at every step size: b = b_step(u* at r*) - keep b_step(u^n at r^n), with this step's volumes.
-    "rate_at_predicted" (sessions 8-21) measured it at r*, so at a share gamma a persistent divergence of about
-    (1 - gamma) dt_ref times that source was left in the flow (docs/validation.md section 8.1). A periodic box, no walls;
-    the share's divergence is also checked against a numpy sum over every pair at the positions named."""
+    """The share of u^n left out of the source is u^n's divergence at its own positions r^n, so the change of that
+    divergence as the particles move to r* (the flow's own pressure source: -grad u : grad u^T in the continuum) is
+    projected whole at every step size: b = b_seed(u* at r*) - keep b_seed(u^n at r^n), with this step's volumes (measured
+    at r*, a persistent divergence of about (1 - gamma) dt_ref times that source would be left in the flow). A periodic
+    box, no walls; the share's divergence is also checked against a numpy sum over every pair at the positions named."""
     rng = np.random.default_rng(11)
     case = dict(domain={"lower": [0.0, 0.0], "upper": [1.0, 1.0], "periodic": [True, True]})
-    for mode in ("rate", "rate_at_predicted"):
-        sim = Simulation(box_case(solver={"reprojection": mode}, **case), "cpu")
-        nf = sim.state.fluid_count
-        _disorder(sim, rng)
-        x_star = sim.state.x.numpy().copy()
-        x = x_star[:nf].astype(np.float64)
-        u_old = np.stack([np.sin(2 * np.pi * x[:, 0]) * np.cos(2 * np.pi * x[:, 1]),
-                          -np.cos(2 * np.pi * x[:, 0]) * np.sin(2 * np.pi * x[:, 1])], axis=1).astype(np.float32)
-        inc = rng.uniform(-0.05, 0.05, (nf, 2)).astype(np.float32)
-        dt = 0.2 * sim.case.dx  # a move of 0.2 dx at |u| = 1
-        x_old = x_star.copy()
-        x_old[:nf] = np.mod(x_star[:nf] - dt * u_old, 1.0)
-        sim.x_old.assign(x_old[:nf])
-        sim.dt_array.fill_(dt)
-        keep = 0.75
+    sim = Simulation(box_case(**case), "cpu")
+    nf = sim.state.fluid_count
+    _disorder(sim, rng)
+    x_star = sim.state.x.numpy().copy()
+    x = x_star[:nf].astype(np.float64)
+    u_old = np.stack([np.sin(2 * np.pi * x[:, 0]) * np.cos(2 * np.pi * x[:, 1]),
+                      -np.cos(2 * np.pi * x[:, 0]) * np.sin(2 * np.pi * x[:, 1])], axis=1).astype(np.float32)
+    inc = rng.uniform(-0.05, 0.05, (nf, 2)).astype(np.float32)
+    dt = 0.2 * sim.case.dx  # a move of 0.2 dx at |u| = 1
+    x_old = x_star.copy()
+    x_old[:nf] = np.mod(x_star[:nf] - dt * u_old, 1.0)
+    sim.scheme.x_old.assign(x_old[:nf])
+    sim.scheme.dt.fill_(dt)
+    keep = 0.75
 
-        def rhs(pos, v_old, v_star, k):
-            sim.state.x.assign(pos)
-            sim.state.v.assign(v_old)
-            sim.v_star.assign(v_star)
-            out = assemble_ppe(sim, 0.0, k)[1].copy()
-            sim.state.x.assign(x_star)
-            return out
+    def rhs(pos, v_old, v_star, k):
+        sim.state.x.assign(pos)
+        sim.state.v.assign(v_old)
+        sim.scheme.v_star.assign(v_star)
+        out = assemble_ppe(sim, 0.0, k)[1]
+        sim.state.x.assign(x_star)
+        return out
 
-        zero = np.zeros_like(u_old)
-        b = rhs(x_star, u_old, u_old + inc, keep)
-        at = x_old if mode == "rate" else x_star
-        expect = rhs(x_star, zero, u_old + inc, 0.0) - keep * rhs(at, zero, u_old, 0.0)
-        moved = keep * (rhs(x_old, zero, u_old, 0.0) - rhs(x_star, zero, u_old, 0.0))
-        assert np.abs(moved).max() > 0.05 * np.abs(expect).max()  # the move changes u^n's divergence here
-        assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max()), mode
-        # independently, in numpy: the share's divergence is sum_b V_b (u_b - u_a) . grad_a W at the positions named
-        vol = 1.0 / sim.theta.numpy()[:nf].astype(np.float64)
-        div = (b - rhs(x_star, zero, u_old + inc, 0.0)) * dt / (vol * keep)  # b = -V (div u* - keep div u^n) / dt
-        assert np.allclose(div, _numpy_divergence(at[:nf], u_old, vol, sim.params.h), rtol=1e-3,
-                           atol=1e-3 * np.abs(div).max()), mode
+    zero = np.zeros_like(u_old)
+    b = rhs(x_star, u_old, u_old + inc, keep)
+    at = x_old
+    expect = rhs(x_star, zero, u_old + inc, 0.0) - keep * rhs(at, zero, u_old, 0.0)
+    moved = keep * (rhs(x_old, zero, u_old, 0.0) - rhs(x_star, zero, u_old, 0.0))
+    assert np.abs(moved).max() > 0.05 * np.abs(expect).max()  # the move changes u^n's divergence here
+    assert np.allclose(b, expect, rtol=1e-4, atol=1e-5 * np.abs(expect).max())
+    # independently, in numpy: the share's divergence is sum_b V_b (u_b - u_a) . grad_a W at the positions named
+    vol = 1.0 / sim.scheme.theta.numpy()[:nf].astype(np.float64)
+    div = (b - rhs(x_star, zero, u_old + inc, 0.0)) * dt / (vol * keep)  # b = -V (div u* - keep div u^n) / dt
+    assert np.allclose(div, _numpy_divergence(at[:nf], u_old, vol, sim.scheme.params.h), rtol=1e-3,
+                       atol=1e-3 * np.abs(div).max())
 
 
 def _numpy_divergence(x, u, vol, h):
@@ -458,8 +431,8 @@ def _numpy_divergence(x, u, vol, h):
 def test_density_relaxation_without_any_step_bound_keeps_alpha():
     """A fluid at rest with no viscosity, gravity or surface tension has no reference step: alpha applies per step."""
     sim = Simulation(box_case(nu=0.0, solver={"density_relaxation": 0.02}), "cpu")
-    assert sim.stepper.reference_dt(0.0) == float("inf")
-    assert sim.ppe_shares(sim.step_fraction(1e-3)) == (0.02, 0.0)
+    assert sim.limits.reference_dt(0.0) == float("inf")
+    assert sim.scheme.ppe_shares(sim.step_fraction(1e-3)) == (0.02, 0.0)
 
 
 def test_reprojection_correction_takes_gamma_with_moving_walls():
@@ -470,133 +443,35 @@ def test_reprojection_correction_takes_gamma_with_moving_walls():
     sim = Simulation(box_case(walls={"top": {"velocity": [1.0, 0.0]}}, solver={"ppe_tol": 1e-12}), "cpu")
     nf = sim.state.fluid_count
     _disorder(sim, rng)
-    sim.x_old.assign(sim.state.x.numpy()[:nf])  # r^n = r*: u^n's share is measured where u* is
+    sim.scheme.x_old.assign(sim.state.x.numpy()[:nf])  # r^n = r*: u^n's share is measured where u* is
     u = np.zeros((sim.state.particle_count, 2), np.float32)
     u[:nf] = rng.uniform(-1.0, 1.0, (nf, 2))
-    sim.dt_array.fill_(1e-3)
+    sim.scheme.dt.fill_(1e-3)
     change = {}
     for keep in (0.0, 0.75):
         sim.state.v.assign(u)
-        sim.v_star.assign(u)
-        A, b = assemble_ppe(sim, 0.0, keep)
-        solve_ppe(sim, A, b)
-        correct_velocities(sim, keep)
-        change[keep] = sim.v_new.numpy()[:nf] - u[:nf]
+        sim.scheme.v_star.assign(u)
+        assemble_ppe(sim, 0.0, keep)
+        solve_ppe(sim)
+        sim.scheme.correct_velocities(keep)
+        change[keep] = sim.scheme.v_new.numpy()[:nf] - u[:nf]
     assert np.abs(change[0.0]).max() > 0.1  # the seed's projection changes this field
     assert np.allclose(change[0.75], 0.25 * change[0.0], rtol=1e-3, atol=1e-4 * np.abs(change[0.0]).max())
 
 
 def test_reprojection_rate_is_the_seed_projection_at_the_default_steps():
-    """At the default coefficients gamma = 1, so "rate" and "step" compute the same run bit for bit (Couette with its
-    moving walls; a two-phase bubble with surface tension and the density-invariance term)."""
+    """At the default coefficients every step has gamma = 1, landing on the output times included, so the projection at a
+    rate keeps none of u^n (keep = 0, the seed's projection): Couette with its moving walls, a two-phase bubble with surface
+    tension and the density-invariance term."""
     from pathlib import Path
     from helpers import couette_case
-    from warpsph.config import load_case
+    from warpsph.case.load import load_case
 
     tc1 = Path(__file__).resolve().parents[1] / "cases" / "bubble_hysing_tc1.toml"
-    for make, t in ((lambda m: couette_case(solver={"reprojection": m}), 0.1),
-                    (lambda m: load_case(tc1, ["dx=1/20", f"solver.reprojection={m}"]), 0.05)):
-        out = []
-        for mode in ("rate", "step"):
-            sim = Simulation(make(mode), "cpu")
-            sim.advance_to(t)
-            f = sim.fields()
-            out.append(np.concatenate([f["x"].ravel(), f["v"].ravel(), f["p"].ravel()]))
-        assert np.array_equal(out[0], out[1])
-
-
-def _source_box(divergence, device="cpu", **solver):
-    """A box disordered by +-0.2 dx, fluid at rest in u^n, dt = 1e-3 s, the PPE source's divergence set to `divergence`
-    (reprojection "step", so b = -V div u* / dt with no gravity and no walls moving): (sim, x [float64], nf, n)."""
-    sim = Simulation(box_case(solver={"divergence": divergence, "reprojection": "step", **solver}), device)
-    _disorder(sim, np.random.default_rng(7))
-    n = sim.state.particle_count
-    sim.state.v.assign(np.zeros((n, 2), np.float32))
-    sim.dt_array.fill_(1e-3)
-    return sim, sim.state.x.numpy().astype(np.float64), sim.state.fluid_count, n
-
-
-def test_renormalised_divergence_is_exact_for_linear_fields():
-    """solver.divergence = "renormalised": the PPE source's divergence of u = A x on a disordered box equals tr A on every
-    particle away from the walls to float32 round-off (its kernel gradient carries the correction matrix
-    (sum_b V_b grad W_ab (x) r_ba)^-1); the difference form misses it by several per cent there. Both are exact for a
-    uniform flow. The test reads b = -V div u / dt with no gravity, no walls moving and the fluid at rest in u^n."""
-    rng = np.random.default_rng(11)
-    A = np.array([[0.7, -0.4], [0.9, -0.2]])  # tr A = 0.5
-    err = {}
-    for mode in ("difference", "renormalised"):
-        sim, x, nf, n = _source_box(mode)
-        for label, u, expect in (("linear", x @ A.T, np.trace(A)), ("uniform", np.tile([0.3, -0.8], (n, 1)), 0.0)):
-            u[nf:] = 0.0
-            sim.v_star.assign(u.astype(np.float32))
-            _, b = assemble_ppe(sim, 0.0, 0.0)
-            div = -b * sim.theta.numpy()[:nf] * 1e-3
-            inner = _interior(x[:nf], 3.5 * sim.case.h)
-            err[mode, label] = np.abs(div[inner] - expect).max()
-    assert err["renormalised", "linear"] < 1e-4 and err["renormalised", "uniform"] < 1e-4 and err["difference", "uniform"] < 1e-4
-    assert err["difference", "linear"] > 0.01
-
-
-def test_compatible_divergence_sums_to_a_wall_term():
-    """solver.divergence = "compatible": on a disordered closed box the corrected pair vectors' sum at each particle is
-    the walls' share plus one uniform vector c (the walls' shares themselves do not sum to zero on a disordered box, and
-    the psi solve removes their mean), so a velocity field that vanishes within 3h of the walls and sums to zero has a
-    divergence whose volume sum is zero (to the psi solve and float32), while the difference form's is
-    -2 sum_a V_a u_a . G_a, not zero. Both stay exact (zero) for a uniform flow."""
-    rng = np.random.default_rng(3)
-    out = {}
-    for mode in ("difference", "compatible"):
-        sim, x, nf, n = _source_box(mode)
-        u = np.zeros((n, 2))
-        inner = _interior(x[:nf], 3.01 * sim.case.h)
-        r = rng.normal(0.0, 1.0, (inner.sum(), 2))
-        u[:nf][inner] = r - r.mean(axis=0)
-        for label, field in (("random", u), ("uniform", np.tile([0.3, -0.8], (n, 1)))):
-            field = field.copy()
-            field[nf:] = 0.0
-            sim.v_star.assign(field.astype(np.float32))
-            _, b = assemble_ppe(sim, 0.0, 0.0)
-            vdiv = -b * 1e-3  # V_a div_a
-            if label == "random":
-                out[mode] = abs(vdiv.sum()) / np.abs(vdiv).sum()
-            else:
-                inner2 = _interior(x[:nf], 3.5 * sim.case.h)
-                out[mode, "uniform"] = np.abs(vdiv[inner2] * sim.theta.numpy()[:nf][inner2]).max()
-        if mode == "compatible":
-            assert sim.assembler.psi_residual < 1e-6
-    assert out["compatible"] < 1e-5
-    assert out["difference"] > 1e-2
-    assert out["compatible", "uniform"] < 1e-4 and out["difference", "uniform"] < 1e-4
-
-
-def test_compatible_divergence_device_backend_matches_the_host(device):
-    """The psi solve on the PPE's device backend (one AMG-PCG per component; on CUDA in CUDA graphs) gives the host's
-    (pyamg, CPU) PPE source: both solve L psi = V G to a relative residual of 1e-6, and b depends on psi linearly through
-    differences psi_a - psi_b, so the two b agree to a few 1e-6 of max |b| (float32 psi and assembly); the difference
-    form's b differs from either by 1e-2 or more of it, so the comparison can fail."""
-    u = None
-    bs = {}
-    for label, mode, backend in (("host", "compatible", "host"), ("device", "compatible", "device"), ("plain", "difference", "host")):
-        sim, x, nf, n = _source_box(mode, device if label == "device" else "cpu", ppe_backend=backend)
-        if u is None:  # one velocity field for all three, zero on the walls' ghosts
-            u = np.zeros((n, 2), np.float32)
-            u[:nf] = np.random.default_rng(5).normal(0.0, 1.0, (nf, 2))
-        sim.v_star.assign(u)
-        _, bs[label] = assemble_ppe(sim, 0.0, 0.0)
-        if backend == "device":
-            assert sim.assembler.psi_residual < 1e-5
-    scale = np.abs(bs["host"]).max()
-    assert np.abs(bs["device"] - bs["host"]).max() < 1e-5 * scale
-    assert np.abs(bs["plain"] - bs["host"]).max() > 1e-2 * scale
-
-
-def test_compatible_divergence_stops_on_an_unconverged_correction_solve():
-    """The correction's graph-Laplacian solve is checked like the PPE's: one that misses its tolerance raises PPEError
-    (which Simulation turns into a stop with a diagnostic), not a silently wrong divergence."""
-    from warpsph.ppe.solve import PPEError, PressureSolver
-
-    sim, x, nf, n = _source_box("compatible")
-    sim.v_star.assign(np.zeros((n, 2), np.float32))
-    sim.assembler.psi_solver = PressureSolver(1e-30, 1, precond="jacobi")
-    with pytest.raises(PPEError, match="compatible"):
-        assemble_ppe(sim, 0.0, 0.0)
+    for case, t in ((couette_case(t_end=0.1), 0.1), (load_case(tc1, ["dx=1/20", "t_end=0.05", "output.every=0.02"]), 0.05)):
+        sim = Simulation(case, "cpu")
+        gammas = []
+        step = sim.scheme.step
+        sim.scheme.step = lambda dt, gamma, u_max, limit="": gammas.append(gamma) or step(dt, gamma, u_max, limit)
+        sim.run()
+        assert len(gammas) > 3 and all(g == 1.0 for g in gammas), gammas

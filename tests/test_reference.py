@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from warpsph.reference import hysing_series, series_errors
+from warpsph.reference.tables import hysing_series
+from warpsph.reference.scores import series_errors
 
 
 @pytest.mark.parametrize("case", [1, 2])
@@ -42,7 +43,7 @@ def test_series_errors_skip_t0_missing_circularity_and_times_past_the_series():
 def test_label_drift_of_a_series():
     """label_drift is y_c(3) - y_c(0) - int v_c dt: zero for particles that move with their velocity (to Simpson's
     error on 0.05 s outputs, far below the 0.27 mm the finest TC1 run drifts), and a drift put in is read back."""
-    from warpsph.reference import label_drift
+    from warpsph.reference.scores import label_drift
 
     t = np.linspace(0.0, 3.0, 61)
     v = 0.24 * (1.0 - np.exp(-t / 0.2)) - 0.03 * np.sin(2.0 * t)  # a rise with an early maximum
@@ -55,7 +56,7 @@ def test_label_drift_of_a_series():
 def test_a_series_that_stops_early_has_no_y_c_3():
     """A run stopped before t = 3 s has no y_c(3): NaN, not its last y_c under that name; the maximum it has reached
     is still its v_c,max, and a series that reaches t = 3 s (to float noise) has y_c(3)."""
-    from warpsph.reference import bubble_summary
+    from warpsph.reference.scores import bubble_summary
 
     ref = hysing_series(1)
     t = np.arange(0.0, 2.1 + 1e-9, 0.05)

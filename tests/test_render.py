@@ -81,7 +81,7 @@ def test_interface_lines_draw_no_false_edge():
     """Light fluid below, heavy above, on a lattice set half a spacing in from the box's edges: the 0.5 contour is the
     one line at the interface. (Grid nodes outside the particles' hull used to count as heavy, which drew a contour
     along every edge the light fluid touched.)"""
-    from warpsph.render import interface_lines
+    from warpsph.post.render import interface_lines
 
     dx = 0.05
     g = np.arange(dx / 2, 1.0, dx)
@@ -97,7 +97,7 @@ def test_interface_lines_draw_no_false_edge():
 def test_overlay_of_runs_without_reference_data(tmp_path):
     """Several runs of a scene with no reference data (here only kinetic_energy and v_max) overlay their shared metric
     columns in compare_metrics.png instead of being refused."""
-    from warpsph.plot import plot_compare
+    from warpsph.post.plot import plot_compare
 
     dirs = []
     for k, dx in enumerate((0.04, 0.02)):

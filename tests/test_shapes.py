@@ -8,8 +8,9 @@ import pytest
 import tomli_w
 import tomllib
 
-from warpsph.cases import build_particles
-from warpsph.config import CaseError, case_from_dict, case_to_dict
+from warpsph.case.particles import build_particles
+from warpsph.errors import CaseError
+from warpsph.case.load import case_from_dict, case_to_dict
 from warpsph.metrics import _light_phase, deformation
 
 
@@ -21,7 +22,7 @@ def _case(drop_fill, rho=(1000.0, 1.0), dx=0.01, upper=(1.0, 1.0)):
 
 def _measure(case):
     f, nf = build_particles(case)
-    sim = types.SimpleNamespace(case=case, host_mass=f["m"])
+    sim = types.SimpleNamespace(case=case, scheme=types.SimpleNamespace(host_mass=f["m"]))
     return f, nf, deformation(sim, f)["deformation"]
 
 
@@ -85,7 +86,7 @@ def test_bad_fills_named(fill, key):
 
 def test_override_inside_a_list_fill_is_a_one_line_error():
     """--set into a fill that is a list (or "remaining") names the key and says to override the fill whole."""
-    from warpsph.config import apply_overrides
+    from warpsph.case.load import apply_overrides
 
     data = {"dx": 0.02, "nu": 0.01, "phase": [{"name": "l", "rho0": 1000.0, "fill": "remaining"},
                                                 {"name": "drop", "rho0": 1.0, "fill": [{"circle": {"center": [0.3, 0.3], "radius": 0.1}}]}]}
@@ -111,7 +112,7 @@ def test_viscous_drop_theory_limits():
     cos(omega_2 t); without an outer fluid a 2D drop's mode 2 decays at 2 n (n - 1) nu / R^2 = 4 nu / R^2 to leading order
     in Oh (Lamb's free-drop result; the theory gives 0.98 of it at Oh = 0.002); and with a viscous outer fluid the correction is a
     boundary layer's, with equal parts in the frequency and the damping (s - s_inviscid proportional to sqrt(i))."""
-    from warpsph.analytic import drop_frequency, drop_mode, drop_response
+    from warpsph.reference.analytic import drop_frequency, drop_mode, drop_response
 
     w0 = drop_frequency(1.0, 0.2, 1.0, 1.0)
     t = np.linspace(0.0, 0.3, 31)

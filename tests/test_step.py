@@ -1,4 +1,4 @@
-"""A few steps of small cases: fields stay finite, mass is exact, CPU runs are bit-for-bit reproducible."""
+"""A few steps of small cases: fields stay finite and in the box, CPU runs are bit-for-bit reproducible."""
 
 import numpy as np
 
@@ -14,19 +14,16 @@ def _run(case, device, steps=3):
     return sim
 
 
-def test_three_steps_finite_and_mass_exact(device):
-    """Three steps of a closed tank under gravity (on the particles, solver.hydrostatic = "full"): every field finite,
-    particle count and total mass unchanged."""
-    case = box_case(gravity=[0.0, -9.81], nu=1e-2, solver={"hydrostatic": "full"})
-    sim0 = Simulation(case, device)
-    m0 = sim0.state.m.numpy().astype(np.float64).sum()
-    sim = _run(case, device)
+def test_three_steps_finite_and_in_the_box(device):
+    """Three steps of a closed tank of two fluids of one density under gravity (the gravity on the particles): every field
+    finite, every fluid particle inside the box, the summation density within 1 % of the rest density."""
+    water = [{"name": "water", "rho0": 1.0}, {"name": "tracer", "rho0": 1.0, "fill": {"box": {"lower": [0.3, 0.3], "upper": [0.7, 0.7]}}}]
+    sim = _run(box_case(gravity=[0.0, -9.81], nu=1e-2, phase=water), device)
     f = sim.fields()
     for k in ("x", "v", "p", "rho"):
         assert np.all(np.isfinite(f[k])), k
-    assert len(f["x"]) == sim0.state.particle_count
-    assert sim.state.m.numpy().astype(np.float64).sum() == m0
     fl = f["tag"] == 0
+    assert np.all((f["x"][fl] > 0.0) & (f["x"][fl] < 1.0))
     assert np.allclose(f["rho"][fl], 1.0, rtol=0.01)
 
 

@@ -43,6 +43,19 @@ def test_sweep_local_cluster(tmp_path):
     assert len(rows) == 5 and len({row["point"] for row in rows}) == 5
 
 
+def test_a_sweep_that_loses_points_says_so(tmp_path):
+    """A point that fails (here stopped by its solver.dt_min) does not stop the others; the sweep then exits 3 and names
+    the failed point, and sweep.csv records it as failed."""
+    out = tmp_path / "sw"
+    r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid", "dx=1/20",
+                        "--grid", "solver.dt_min=1e-12,1.0", "--set", "t_end=0.02", "--workers", "2"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert r.returncode == 3, r.stderr
+    assert "1 sweep point(s) failed: t_end=0.02_dx=0.05_solver.dt_min=1" in r.stderr and "fell below solver.dt_min" in r.stderr
+    rows = {row["point"]: row["status"] for row in csv.DictReader(open(out / "sweep.csv"))}
+    assert sorted(rows.values()) == ["failed", "ok"]
+
+
 def test_point_folder_names_the_device():
     from warpsph.sweep import point_folder
 
@@ -61,8 +74,8 @@ def test_sweep_bad_grid(tmp_path):
 def test_headline_errors_of_an_exact_field(tmp_path):
     """A case with exact_velocity gets velocity_linf_rel and velocity_l1_rel: the last row's errors over the exact field's
     largest speed then (not the run's largest)."""
-    from warpsph.config import load_case
-    from warpsph.io.run import resolved_toml
+    from warpsph.case.load import load_case
+    from warpsph.output.folder import resolved_toml
     from warpsph.sweep import headline_errors
 
     (tmp_path / "resolved.toml").write_text(resolved_toml(load_case(ROOT / "cases" / "poiseuille.toml"), "cpu"))
@@ -79,9 +92,10 @@ def test_reference_only_for_its_own_scene(tmp_path):
     plots/metrics.png draws every metrics.csv column."""
     import tomllib
 
-    from warpsph.config import load_case
-    from warpsph.io.run import resolved_toml
-    from warpsph.plot import plot_metrics, scene_reference
+    from warpsph.case.load import load_case
+    from warpsph.output.folder import resolved_toml
+    from warpsph.post.plot import plot_metrics
+    from warpsph.reference.scenes import scene_reference
 
     cases = Path(__file__).resolve().parents[1] / "cases"
 

@@ -1,10 +1,10 @@
-"""Slow physics validations (`make validate`): the benchmark cases against their references (TC1 at 1/40 and 1/80, the rest at one dx).
+"""Slow physics validations (`make validate`): the benchmark cases against their references at the resolutions of
+docs/validation.md's tables (TC1 at 1/40 and 1/80, the rest at one dx each).
 
-Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80). TC1 runs at 1/40 and 1/80 with its case's
-h = 1.3 dx (since 2026-12-24, docs/validation.md section 2.21), so that the errors must also fall; TC2 runs at 1/40, where
-the case (h = dx) meets them (measured 2026-12-14 with the defaults: y_c(3) -0.05 %, first v_c maximum +0.02 %; rerun
-2026-12-24: -0.33 / +0.01 %, the same run up to round-off, which its skirt's break-up amplifies). A change of formulation
-that moves a headline quantity past them fails here.
+Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80) or come from its convergence tables. TC1 runs
+at 1/40 and 1/80 with its case's h = 1.3 dx, so that the errors must also fall; TC2 runs at 1/40, where the case (h = dx)
+meets them (y_c(3) -0.33 %, first v_c maximum +0.01 %). A change of formulation that moves a headline quantity past them
+fails here.
 """
 
 from pathlib import Path
@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from warpsph.config import load_case
-from warpsph.reference import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, two_peaks
+from warpsph.case.load import load_case
+from warpsph.reference.scores import HYSING_TC1, HYSING_TC2, bubble_errors, bubble_summary, two_peaks
 from warpsph.simulation import Simulation
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -33,12 +33,11 @@ def _series(case_file, overrides=()):
 
 @pytest.mark.slow
 def test_hysing_tc1_errors_fall_from_dx40_to_dx80():
-    """TC1 as the case stands (h = 1.3 dx) at 1/40 and 1/80. Measured (docs/validation.md section 2.21; 2 and 3 round-off
-    members): y_c(3) +0.471 / +0.075 %, v_c,max -1.301 / -0.654 %, c_min +2.521 / +0.674 % (member sd <= 0.016 points).
-    Bounds: the acceptance bounds at 1/80; each error at 1/80 at most 3/4 of its 1/40 value in size (first order halves
-    it; measured 0.16, 0.50, 0.27) and of the same sign, so that it approaches TP2D's value rather than crossing it. At
-    h = dx (+0.22 -> -0.02 % in y_c(3), +2.02 -> -0.27 % in v_c,max) the signs change, which is how the errors there stop
-    falling at 1/160; 1/160 itself is too slow to run here. 16 minutes of CPU (967 s, the other core busy)."""
+    """TC1 as the case stands (h = 1.3 dx) at 1/40 and 1/80. Measured (docs/validation.md, Hysing TC1): y_c(3) +0.47 /
+    +0.08 %, v_c,max -1.30 / -0.65 %, c_min +2.52 / +0.67 %. Bounds: the acceptance bounds at 1/80; each error at 1/80 at
+    most 3/4 of its 1/40 value in size (first order halves it; measured 0.16, 0.50, 0.27) and of the same sign, so that it
+    approaches TP2D's value rather than crossing it. At h = dx the signs changed, which is how the errors there stopped
+    falling at 1/160; 1/160 itself is too slow to run here. 16 minutes of CPU."""
     e = {}
     for dx in ("1/40", "1/80"):
         m, _ = _series("bubble_hysing_tc1.toml", [f"dx={dx}"])
@@ -51,6 +50,7 @@ def test_hysing_tc1_errors_fall_from_dx40_to_dx80():
 
 @pytest.mark.slow
 def test_hysing_tc2_dx40_density_ratio_1000():
+    """TC2 at 1/40 within the acceptance bounds set for 1/80: y_c(3) within 1 %, the first v_c maximum within 3 %."""
     m, _ = _series("bubble_hysing_tc2.toml")
     s = bubble_summary(m["t"], m["y_c"], m["v_c"], m["circularity"]) | two_peaks(m["t"], m["v_c"])
     e = bubble_errors(s, HYSING_TC2)
@@ -58,26 +58,26 @@ def test_hysing_tc2_dx40_density_ratio_1000():
 
 
 @pytest.mark.slow
-def test_oscillating_drop_against_viscous_theory_dx_r15():
-    """The n = 2 capillary mode of a 2D drop at R / dx = 15 against the linear viscous theory (warpsph.analytic's released
-    drop, fitted like the run). Measured 2026-12-18 (docs/validation.md section 7): omega +1.2 %, gamma -44 % here; from R/19
-    to R/30 omega within 2.6 % and gamma within 14 % except R/20 (omega -11.4 %). Bounds: |omega error| <= 3 % (the spread of
-    the finer runs) and gamma within 0.4-1.2 of the theory's; a CSF force 10 % off moves omega by 5 %, one without the
-    viscous term leaves the mode undamped."""
-    from warpsph.reference import drop_parameters, drop_scores
+def test_oscillating_drop_against_viscous_theory_dx_r25():
+    """The n = 2 capillary mode of a 2D drop at R / dx = 25 against the linear viscous theory (reference.analytic's
+    released drop, fitted like the run). Measured (docs/validation.md, the oscillating drop): from R/19 to R/30 omega within
+    2.6 % and gamma within 14 % (R/20 an outlier of the lattice start). Bounds from that table: |omega error| <= 3 % and
+    |gamma error| <= 15 %; a CSF force 10 % off moves omega by 5 %, one without the viscous term leaves the mode undamped.
+    About 25 minutes of CPU."""
+    from warpsph.reference.scores import drop_parameters, drop_scores
 
-    m, sim = _series("oscillating_drop.toml", ["dx=0.2/15"])
+    m, sim = _series("oscillating_drop.toml", ["dx=0.2/25"])
     e = drop_scores(m["t"], m["deformation"], drop_parameters(sim.case))
-    assert abs(e["err_omega"]) <= 0.03 and 0.4 <= e["gamma_fit"] / e["gamma_theory"] <= 1.2, e
+    assert abs(e["err_omega"]) <= 0.03 and abs(e["err_gamma"]) <= 0.15, e
 
 
 @pytest.mark.slow
 def test_taylor_green_100_across():
-    """The Taylor-Green vortex at Re = 100, 100 across (dx = 0.01) to t = 2 s. Measured 2026-12-18 (docs/validation.md
-    section 8): L1 / U 0.154 % at t = 2 s and 0.224 % at worst over the outputs (1.73 % at worst at 50 across, 4.3 % at 25),
-    the kinetic energy's decay rate +0.021 % (+0.87 % at 50 across). Bounds: L1 <= 0.5 % at every output and the decay rate
-    within 0.5 %: a change that costs a halving of dx (the errors grow 3-8x) fails both."""
-    from warpsph.reference import decay_scores
+    """The Taylor-Green vortex at Re = 100, 100 across (dx = 0.01) to t = 2 s. Measured (docs/validation.md, Taylor-Green):
+    L1 / U 0.15 % at t = 2 s and 0.22 % at worst over the outputs (1.73 % at worst at 50 across, 4.3 % at 25), the kinetic
+    energy's decay rate +0.02 % (+0.87 % at 50 across). Bounds: L1 <= 0.5 % at every output and the decay rate within
+    0.5 %: a change that costs a halving of dx (the errors grow 3-8x) fails both."""
+    from warpsph.reference.scores import decay_scores
 
     m, _ = _series("taylor_green.toml", ["dx=0.01"])
     e = decay_scores(m)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from . import metrics as metrics_mod
+from .metrics import compressive
 from .case.schema import Case
 from .errors import SimulationError
 from .sph.timestep import BAD_NONFINITE, StepState
@@ -128,7 +128,7 @@ class RunHealth:
         COMPRESSIVE_STRAIN_WARN per step. An incompressible flow keeps div_share at a few hundredths; stably stratified
         layers at low viscosity grow such a mode until voids open (docs/limits.md)."""
         memo = sim.last_compressive  # the "compressive" metric of this output, when the case lists it
-        c = memo[1] if memo is not None and memo[0] == (sim.steps, sim.t) else metrics_mod.compressive(sim, f)
+        c = memo[1] if memo is not None and memo[0] == (sim.steps, sim.t) else compressive(sim, f)
         if c["div_share"] > COMPRESSIVE_SHARE_WARN and c["div_strain"] > max(COMPRESSIVE_STRAIN_WARN, 10.0 * self.compressive_warned):
             self.compressive_warned = c["div_strain"]
             log.warning("t = %.4g s (step %d): the velocity is mostly compression (rms div u = %.2f of rms |grad u|, changing "

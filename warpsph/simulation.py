@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import warp as wp
 
-from . import metrics as metrics_mod
+from .metrics import evaluate
 from .case.checks import velocity_expressions
 from .case.load import load_case as read_case
 from .case.particles import jitter_offsets
@@ -187,7 +187,7 @@ class Simulation:
 
     def metrics(self, f: dict | None = None) -> dict[str, float]:
         """The case's metrics; f: this output's frame_fields, when the caller has them (else they are made here)."""
-        return metrics_mod.evaluate(self, self.case.metrics, f)
+        return evaluate(self, self.case.metrics, f)
 
     # ---- the start, checkpoints and resume -----------------------------------------------------------
     def jitter(self, eps: float, seed: int) -> None:
