@@ -7,7 +7,7 @@ DEMO_CASE ?= cases/bubble_hysing_tc1.toml
 DEMO_OUT ?= out/demo
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: setup demo test validate bench charts clean
+.PHONY: setup demo test validate sweeps charts bench bench-gpu clean
 
 # (Re)create the venv when it is missing or broken, reinstall when pyproject.toml changes.
 $(STAMP): pyproject.toml
@@ -28,26 +28,41 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# the slow physics validations (about an hour on one CPU core)
 validate: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow -s
+
+# The CPU points of docs/validation.md's tables: one sweep per case into out/sweep_CASE, which keeps the rows already in
+# docs/data/CASE/sweep.csv (the GPU points, from benchmarks/gpu.sh sweeps) and writes the merged table back there.
+# Finished points are skipped, so this resumes. About 30 minutes on one core.
+SWEEPS := couette:cases/couette.toml:dx=0.05,0.025,0.0125 \
+	poiseuille:cases/poiseuille.toml:dx=5e-5,2.5e-5 \
+	taylor_green:cases/taylor_green.toml:dx=0.04,0.02,0.01 \
+	tc1:cases/bubble_hysing_tc1.toml:dx=1/20,1/40 \
+	tc2:cases/bubble_hysing_tc2.toml:dx=1/20,1/40 \
+	rt:cases/rayleigh_taylor.toml:dx=0.02,0.01 \
+	drop:cases/oscillating_drop.toml:dx=0.02,0.2/15 \
+	static_drop:cases/static_drop.toml:dx=0.025,0.0125
+sweeps: $(STAMP)
+	@set -e; for s in $(SWEEPS); do \
+		name=$${s%%:*}; rest=$${s#*:}; case=$${rest%%:*}; grid=$${rest#*:}; \
+		mkdir -p out/sweep_$$name docs/data/$$name; \
+		[ -f out/sweep_$$name/sweep.csv ] || [ ! -f docs/data/$$name/sweep.csv ] || cp docs/data/$$name/sweep.csv out/sweep_$$name/; \
+		$(BIN)/warpsph sweep $$case --out out/sweep_$$name --grid $$grid --workers 1; \
+		cp out/sweep_$$name/sweep.csv docs/data/$$name/sweep.csv; \
+	done
+	$(BIN)/python benchmarks/tables.py
+
+# the speed-accuracy charts of docs/validation.md and the README, drawn from docs/data
+charts: $(STAMP)
+	@for d in docs/data/*/; do $(BIN)/warpsph plot $$d --out docs/img/$$(basename $$d); done
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_step.py
 
-# The README's speed-accuracy charts: sweeps (points already complete in the folder are skipped, so this
-# resumes) and their plots. `make charts GPU=cuda` adds the TC1 1/160 and 1/320 points on the GPU. The folder name
-# carries the formulation (h = 1.3 dx, 2026-12-24; before it the density-invariance term of 2026-12-13 night), so older sweeps are not mixed in.
-charts: $(STAMP)
-	$(BIN)/warpsph sweep cases/couette.toml --out out/sweep_couette --grid dx=0.05,0.025,0.0125
-	$(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_h13 --grid dx=1/40,1/80
-	@if [ -n "$(GPU)" ]; then $(BIN)/warpsph sweep cases/bubble_hysing_tc1.toml --out out/sweep_tc1_h13 --grid dx=1/160,1/320 --device $(GPU); fi
-	$(BIN)/warpsph sweep cases/poiseuille.toml --out out/sweep_poiseuille --grid dx=5e-5,2.5e-5,1.25e-5
-	$(BIN)/warpsph plot out/sweep_couette
-	$(BIN)/warpsph plot out/sweep_poiseuille
-	$(BIN)/warpsph plot out/sweep_tc1_h13
-	cp out/sweep_couette/speed_accuracy.png docs/img/speed_accuracy_couette.png
-	cp out/sweep_poiseuille/speed_accuracy.png docs/img/speed_accuracy_poiseuille.png
-	cp out/sweep_tc1_h13/speed_accuracy.png docs/img/speed_accuracy_tc1.png
+# on the GPU machine (set up as ../shared/device/README.md says): the CUDA tests, the GPU points and the step timings
+bench-gpu:
+	bash benchmarks/gpu.sh tests sweeps bench
 
 clean:
 	rm -rf out .pytest_cache

@@ -1,4 +1,4 @@
-"""Time each phase of a step (neighbours, predictor, CSF, PPE assembly, PPE solve, correction, shifting)
+"""Time each phase of a step (neighbours, predictor, surface tension, PPE assembly, PPE solve, correction, shifting)
 in a Hysing-like two-phase box over particle counts, on the devices given.
 
 Usage: python benchmarks/bench_step.py [--devices cpu,cuda:0] [--sizes 20000,80000] [--steps 20] [--csv F] [--png F]
@@ -11,21 +11,18 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import warp as wp
 
-import warp as wp  # noqa: E402
-
-from warpsph.case.load import load_case  # noqa: E402
-from warpsph.simulation import Simulation  # noqa: E402
+from warpsph.case.load import load_case
+from warpsph.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
-PHASES = ["predict_position", "neighbors", "density", "csf", "predict_velocity", "ppe_assemble", "ppe_solve", "correct", "advance", "shift"]
+PHASES = ["predict_position", "neighbors", "density", "surface_tension", "predict_velocity", "ppe_assemble", "ppe_solve", "correct", "advance", "shift"]
 
 
 def bench(device: str, n_target: int, steps: int, extra: list[str]):
@@ -47,7 +44,7 @@ def bench(device: str, n_target: int, steps: int, extra: list[str]):
             iters.append(sim.last_report.ppe_iterations)
     row = {"device": device, "device_name": wp.get_device(device).name, "particles": sim.state.particle_count,
            "fluid": sim.state.fluid_count, "steps": steps, "ppe_iterations": float(np.mean(iters)),
-           "ppe_kind": sim.pressure_solver.kind}
+           "ppe_kind": sim.scheme.pressure.kind}
     for key in PHASES + ["step"]:
         row[f"{key}_ms"] = 1e3 * tot.get(key, 0.0) / steps
     return row

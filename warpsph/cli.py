@@ -91,7 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Plot a run's metrics against the case's reference data; a sweep folder gets the "
                                     "speed-accuracy and convergence chart; several run folders are overlaid in one plot.")
     pl.add_argument("run_dir", nargs="+", help="a run folder, a sweep folder, or several run folders to overlay")
-    pl.add_argument("--out", default=None, help="with several folders: where the overlay PNGs go (default: the first folder's plots/)")
+    pl.add_argument("--out", default=None, help="where a sweep's chart or an overlay's PNGs go (default: the sweep folder, "
+                                                "or the first folder's plots/)")
     return p
 
 
@@ -261,7 +262,7 @@ def cmd_render(args) -> int:
 def cmd_plot(args) -> int:
     try:
         if len(args.run_dir) == 1:
-            paths = plot_run(Path(args.run_dir[0]))
+            paths = plot_run(Path(args.run_dir[0]), Path(args.out) if args.out else None)
         else:
             out = Path(args.out) if args.out else Path(args.run_dir[0]) / "plots"
             paths = plot_compare([Path(d) for d in args.run_dir], out)

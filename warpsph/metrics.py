@@ -269,7 +269,25 @@ def velocity_error(sim, f) -> dict[str, float]:
             "exact_speed_max": float(np.linalg.norm(u, axis=1).max())}
 
 
+def pressure_jump(sim, f) -> dict[str, float]:
+    """The pressure jump across the bubble phase's interface (``_light_phase``) and Laplace's value for it [Pa].
+
+    pressure_jump: the mean pressure of the phase's particles with no particle of another phase within the kernel's
+    support (their smoothed colour is their phase's own), minus the mean pressure of the other phases' particles with no
+    particle of the measured phase within it; laplace_jump: sigma / R, R = sqrt(A / pi) the radius of the phase's area A
+    (a 2D drop or bubble at rest). A scene with gravity adds its hydrostatic differences to the first."""
+    k, sel, vol = _light_phase_volumes(sim, f)
+    heavy = int(np.argmax([ph.rho0 for ph in sim.case.phases]))
+    fl = f["tag"] == 0
+    own = np.where(f["phase"] == heavy, 1.0, 0.0)  # each particle's phase's own smoothed colour
+    pure = fl & (np.abs(f["color"] - own) < 1e-6)
+    inside, outside = pure & (f["phase"] == k), pure & fl & (f["phase"] != k)
+    jump = float(f["p"][inside].mean() - f["p"][outside].mean()) if inside.any() and outside.any() else float("nan")
+    return {"pressure_jump": jump, "laplace_jump": sim.case.sigma / float(np.sqrt(vol.sum() / np.pi))}
+
+
 REGISTRY = {
+    "pressure_jump": pressure_jump,
     "bubble": bubble,
     "y_tip": y_tip,
     "deformation": deformation,

@@ -32,11 +32,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .case.load import load_case, parse_override
+from .case.load import case_from_dict, load_case, parse_override
 from .errors import CaseError, SweepError
 from .output.read import read_metrics, read_resolved
 from .reference.scenes import scene_reference
-from .reference.scores import hysing_scores
+from .reference.scores import decay_scores, drop_parameters, drop_scores, hysing_scores
 from .reference.tables import layzer_tip
 
 log = logging.getLogger("warpsph")
@@ -139,7 +139,7 @@ def _toml(v) -> str:
 
 
 def headline_errors(run_dir: Path) -> dict[str, float]:
-    """The case's headline errors against its reference, from its metrics.csv."""
+    """The case's headline errors against its reference, from its metrics.csv (signed; relative unless the name says)."""
     m = read_metrics(run_dir)
     res = read_resolved(run_dir)
     out: dict[str, float] = {}
@@ -150,16 +150,33 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
         if u > 0:
             out["velocity_linf_rel"] = float(m["velocity_linf"][-1]) / u
             out["velocity_l1_rel"] = float(m["velocity_l1"][-1]) / u
+        if "kinetic_energy" in m and len(m["t"]) > 2:
+            out["decay_err"] = decay_scores(m)["decay_err"]
     scene = scene_reference(res)
     if "y_c" in m and scene in ("hysing1", "hysing2"):
         s, scores = hysing_scores(m, int(scene[-1]), t_end=min(3.0, float(m["t"][-1])))
-        out.update({k: abs(v) if k.startswith("err_") else v for k, v in scores.items()})
+        out.update(scores)
         out.update(s)
     if "y_tip" in m and scene == "rayleigh_taylor":
         ref = layzer_tip()
         for tt in (1.0, 2.0, 3.0, 4.0, 5.0):
             if m["t"][-1] >= tt - 1e-9:
                 out[f"y_tip_err_t{tt:g}"] = float(np.interp(tt, m["t"], m["y_tip"]) - np.interp(tt, ref["t"], ref["y_tip"]))
+        out["y_tip_end"] = float(m["y_tip"][-1])
+    if "pressure_jump" in m:  # a drop at rest: the jump and the spurious currents over the second half of the run
+        late = m["t"] >= 0.5 * m["t"][-1]
+        out["err_jump"] = float(np.mean(m["pressure_jump"][late]) / np.mean(m["laplace_jump"][late]) - 1.0)
+        if "v_max" in m:
+            out["v_max_late"] = float(np.max(m["v_max"][late]))
+    if "deformation" in m:
+        res = {k: v for k, v in res.items() if k != "provenance"}
+        try:
+            params = drop_parameters(case_from_dict(res))
+        except (ValueError, CaseError):
+            params = None  # not a drop the theory describes
+        if params is not None and len(m["t"]) > 5:
+            scores = drop_scores(m["t"], m["deformation"], params)
+            out.update({k: scores[k] for k in ("err_omega", "err_gamma", "omega_fit", "gamma_fit")})
     return out
 
 

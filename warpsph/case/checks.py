@@ -245,8 +245,8 @@ def check_metrics(case: Case) -> None:
                              f"V != 0; the walls move at {bottom.velocity[0]:g} and {top.velocity[0]:g} m/s")
     if "velocity_error" in case.metrics and case.exact_velocity is None:
         _fail("metrics", "velocity_error needs the case's exact_velocity (expressions of x, y and t)")
-    if any(m in case.metrics for m in ("bubble", "y_tip", "deformation")) and len(case.phases) < 2:
-        _fail("metrics", "bubble, y_tip and deformation metrics need two phases; they measure the lightest phase")
+    if any(m in case.metrics for m in ("bubble", "y_tip", "deformation", "pressure_jump")) and len(case.phases) < 2:
+        _fail("metrics", "bubble, y_tip, deformation and pressure_jump metrics need two phases; they measure the lightest phase")
     if case.metrics_phase is not None and case.metrics_phase not in [ph.name for ph in case.phases]:
         _fail("metrics_phase", f"no phase named {case.metrics_phase!r} (phases: {', '.join(ph.name for ph in case.phases)})")
 

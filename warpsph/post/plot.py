@@ -269,10 +269,11 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
     return out
 
 
-def plot_run(run_dir: Path) -> list[Path]:
+def plot_run(run_dir: Path, out: Path | None = None) -> list[Path]:
+    """The plots of a run folder (into RUN/plots), or a sweep folder's chart (into the folder, or ``out``)."""
     run_dir = Path(run_dir)
     if (run_dir / "sweep.csv").is_file():
-        return plot_sweep(run_dir)
+        return plot_sweep(run_dir, out)
     m = read_metrics(run_dir)
     resolved = read_resolved(run_dir)
     out: list[Path] = []
@@ -308,17 +309,19 @@ def plot_metrics(run_dir: Path, m: dict, resolved: dict) -> Path:
     return path
 
 
-def plot_sweep(sweep_dir: Path) -> list[Path]:
-    """Speed-accuracy chart (error vs wall time, log-log, marker per device, joined by resolution) and convergence plot."""
+def plot_sweep(sweep_dir: Path, out_dir: Path | None = None) -> list[Path]:
+    """Speed-accuracy chart (error vs wall time, log-log, marker per device, joined by resolution) and convergence plot,
+    into out_dir (default: the sweep folder) as speed_accuracy.png."""
     plt = _mpl()
     with open(Path(sweep_dir) / "sweep.csv") as f:
         rows = [r for r in csv.DictReader(f) if r.get("status") == "ok"]
     if not rows:
         raise PlotError(f"{sweep_dir}: sweep.csv has no finished point")
-    err_keys = [k for k in ("couette_linf", "velocity_linf_rel", "velocity_l1_rel", "err_y_c_3", "err_v_max", "err_c_min")
+    err_keys = [k for k in ("couette_linf", "velocity_linf_rel", "velocity_l1_rel", "err_y_c_3", "err_v_max", "err_c_min",
+                            "err_v_max1", "err_omega", "err_gamma", "err_jump")
                 if rows[0].get(k) not in (None, "")]
     if not err_keys:
-        err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][:1]
+        err_keys = [k for k in rows[0] if k.startswith("y_tip_err")][-1:]
     if not err_keys:
         raise PlotError(f"{sweep_dir}: sweep.csv has no error against a reference to chart (the scene has no reference data); "
                         "its metrics are in each point's metrics.csv (warpsph plot POINT_DIR)")
@@ -360,7 +363,8 @@ def plot_sweep(sweep_dir: Path) -> list[Path]:
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
-    p = Path(sweep_dir) / "speed_accuracy.png"
+    p = Path(out_dir or sweep_dir) / "speed_accuracy.png"
+    p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, dpi=120, bbox_inches="tight")
     plt.close(fig)
     out.append(p)

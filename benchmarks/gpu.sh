@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The GPU measurements, in named parts, on a machine set up as ../shared/device/README.md says (warp-lang, pyamg and
+# tomli-w on PYTHONPATH; no pyvista there, so no VTK frames or pictures):
+#
+#   bash benchmarks/gpu.sh tests            # the CUDA tests (pytest -m cuda) and the device-parametrised PPE tests
+#   bash benchmarks/gpu.sh sweeps           # the finest points of docs/validation.md's tables, side by side on the card
+#   bash benchmarks/gpu.sh bench            # benchmarks/bench_step.py's table of ms per step (TC1 box, PPE to 1e-6)
+#
+# Parts may be combined (bash benchmarks/gpu.sh tests sweeps). Results go under $OUT (or out/gpu): logs, sweep folders
+# without their checkpoints, and the sweep.csv files that docs/data holds. Each part prints a short summary last.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+OUT=${OUT:-out/gpu}
+mkdir -p "$OUT"
+export OPENBLAS_NUM_THREADS=1 PYTHONUNBUFFERED=1
+PY=${PYTHON:-python3}
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader > "$OUT/device.txt" 2>/dev/null || true
+"$PY" -c "import warp as wp; wp.init(); print('warp', wp.__version__)" >> "$OUT/device.txt" 2>&1
+
+sweep() {  # sweep NAME CASE GRID...: one CUDA sweep in the background, its log in $OUT
+  local name=$1 case=$2
+  shift 2
+  "$PY" -m warpsph sweep "$case" --out "$OUT/sweep_$name" --device cuda "$@" > "$OUT/sweep_$name.log" 2>&1 &
+}
+
+for part in "$@"; do
+  case $part in
+    tests)
+      "$PY" -m pytest -q -m "cuda or not slow" -p no:cacheprovider tests/test_cuda.py tests/test_ppe.py tests/test_neighbors.py \
+        tests/test_kernels.py tests/test_couette.py tests/test_poiseuille.py 2>&1 | tee "$OUT/tests.log" | tail -3
+      ;;
+    sweeps)
+      t0=$(date +%s)
+      sweep tc1 cases/bubble_hysing_tc1.toml --grid dx=1/80,1/160
+      sweep tc2 cases/bubble_hysing_tc2.toml --grid dx=1/80
+      sweep rt cases/rayleigh_taylor.toml --grid dx=0.005
+      sweep drop cases/oscillating_drop.toml --grid dx=0.2/20,0.2/25
+      sweep poiseuille cases/poiseuille.toml --grid dx=1.25e-5
+      wait
+      echo "sweeps: $(( $(date +%s) - t0 )) s side by side"
+      for f in "$OUT"/sweep_*/sweep.csv; do echo "== $f"; cut -d, -f1-12 "$f"; done
+      find "$OUT" -name checkpoints -type d -prune -exec rm -rf {} +
+      ;;
+    bench)
+      "$PY" benchmarks/bench_step.py --devices cuda:0 --sizes 50000,250000,1000000,4000000 --steps 8 \
+        --set solver.ppe_tol=1e-6 --csv "$OUT/bench_step.csv" 2>&1 | tee "$OUT/bench.log" | tail -5
+      ;;
+    *)
+      echo "unknown part $part (tests, sweeps, bench)" >&2
+      exit 2
+      ;;
+  esac
+done

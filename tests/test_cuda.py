@@ -1,0 +1,85 @@
+"""The CUDA paths (marked ``cuda``; skipped where Warp sees no GPU): a run on the device gives the CPU's run to float32
+round-off, resumes bit for bit, solves its PPE on the device inside a captured graph, and runs through the command line.
+The PPE solver's own device tests are in test_ppe.py (parametrised over the devices)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import warp as wp
+
+from helpers import resumed_and_uninterrupted
+from warpsph.case.load import load_case
+from warpsph.simulation import Simulation
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "cases"
+
+pytestmark = [pytest.mark.cuda,
+              pytest.mark.skipif(wp.get_cuda_device_count() == 0, reason="no CUDA device (Warp sees only the CPU)")]
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a - b).max() / (np.abs(a).max() or 1.0))
+
+
+@pytest.mark.parametrize("case, sets", [("couette.toml", ["dx=0.05", "t_end=0.2"]),
+                                        ("bubble_hysing_tc1.toml", ["dx=0.05", "t_end=0.15"]),
+                                        ("bubble_hysing_tc2.toml", ["dx=0.05", "t_end=0.03"])])
+def test_cuda_run_matches_the_cpu_to_round_off(case, sets):
+    """The same run on the CPU and on CUDA (device PPE, CUDA graph) differs by no more than round-off grows to: within 20x
+    the difference a one-ulp nudge of the CPU run's start makes (the two devices order floating-point sums differently),
+    and within 1e-4 of the fields' scale."""
+    c = load_case(CASES / case, sets)
+    cpu, cuda = Simulation(c, "cpu"), Simulation(c, "cuda:0")
+    nudged = Simulation(c, "cpu")
+    x = nudged.state.x.numpy()
+    nf = nudged.state.fluid_count
+    x[:nf] = np.nextafter(x[:nf], np.float32(np.inf))
+    nudged.state.x.assign(x)
+    for sim in (cpu, cuda, nudged):
+        sim.run()
+    assert cuda.scheme.pressure.kind == "device-amg+graph"
+    assert cpu.steps == cuda.steps
+    a, b, n = cpu.fields(), cuda.fields(), nudged.fields()
+    for k in ("x", "v", "p"):
+        assert _rel(a[k], b[k]) <= max(20 * _rel(a[k], n[k]), 1e-6) and _rel(a[k], b[k]) < 1e-4, (k, _rel(a[k], b[k]), _rel(a[k], n[k]))
+
+
+def test_cuda_resume_repeats_the_run():
+    """A run restored from its checkpoint on CUDA ends where the uninterrupted one does, to the device's own repeatability
+    (two uninterrupted runs)."""
+    case = load_case(CASES / "taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6"])
+    a, b, _ = resumed_and_uninterrupted(case, 0.05, 0.1, device="cuda:0")
+    again = Simulation(case, "cuda:0")
+    again.advance_to(0.1)
+    fa, fb, fc = a.fields(), b.fields(), again.fields()
+    for k in ("x", "v", "p"):
+        assert _rel(fa[k], fb[k]) <= max(_rel(fa[k], fc[k]), 1e-7), k
+
+
+def test_cuda_step_reductions_match_the_host():
+    """The per-step reduction on the device (fastest speed, smallest number density, closest pair) equals numpy's over the
+    same arrays."""
+    sim = Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"]), "cuda:0")
+    sim.advance_to(0.05)
+    s = sim.scheme
+    st = sim.check.read(s.state, s.params, s.theta, s.r2_closest)
+    nf = s.state.fluid_count
+    v = s.state.v.numpy()[:nf].astype(np.float64)
+    assert st.u_max == pytest.approx(np.sqrt((v**2).sum(axis=1).max()), rel=1e-6)
+    assert st.density_min == pytest.approx(s.theta.numpy()[:nf].min() * s.params.wall_volume, rel=1e-6)
+    assert st.closest_pair == pytest.approx(np.sqrt(s.r2_closest.numpy()[:nf].min()) / sim.case.dx, rel=1e-6)
+    assert st.flag == 0
+
+
+def test_cuda_run_through_the_command_line(tmp_path):
+    """warpsph run --device cuda writes the run folder; resolved.toml names the device."""
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "warpsph", "run", "cases/couette.toml", "--out", str(out), "--dx", "0.05",
+                        "--t-end", "0.1", "--device", "cuda", "--quiet", "--no-vtk"], capture_output=True, text=True, cwd=ROOT,
+                       timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert (out / "final.npz").is_file() and 'device = "cuda:0"' in (out / "resolved.toml").read_text()
