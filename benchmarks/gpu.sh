@@ -6,21 +6,25 @@
 #   bash benchmarks/gpu.sh sweeps           # the finest points of docs/validation.md's tables, side by side on the card
 #   bash benchmarks/gpu.sh bench            # benchmarks/bench_step.py's table of ms per step (TC1 box, PPE to 1e-6)
 #
-# Parts may be combined (bash benchmarks/gpu.sh tests sweeps). Results go under $OUT (or out/gpu): logs, sweep folders
-# without their checkpoints, and the sweep.csv files that docs/data holds. Each part prints a short summary last.
+# Parts may be combined (bash benchmarks/gpu.sh tests sweeps). Results go under $OUT (or out/gpu): logs and each sweep's
+# sweep.csv as sweep_NAME.csv (docs/data/NAME/sweep.csv holds it); the sweeps' run folders stay in $WORK (default
+# /tmp/warpsph-gpu), so a second call on the same machine resumes them. SWEEPS="tc1 rt" runs only those sweeps.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-out/gpu}
-mkdir -p "$OUT"
+WORK=${WORK:-/tmp/warpsph-gpu}
+SWEEPS=${SWEEPS:-tc1 tc2 rt drop poiseuille}
+mkdir -p "$OUT" "$WORK"
 export OPENBLAS_NUM_THREADS=1 PYTHONUNBUFFERED=1
 PY=${PYTHON:-python3}
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader > "$OUT/device.txt" 2>/dev/null || true
 "$PY" -c "import warp as wp; wp.init(); print('warp', wp.__version__)" >> "$OUT/device.txt" 2>&1
 
-sweep() {  # sweep NAME CASE GRID...: one CUDA sweep in the background, its log in $OUT
+sweep() {  # sweep NAME CASE GRID...: one CUDA sweep in the background (if NAME is in $SWEEPS), its log in $OUT
   local name=$1 case=$2
   shift 2
-  "$PY" -m warpsph sweep "$case" --out "$OUT/sweep_$name" --device cuda "$@" > "$OUT/sweep_$name.log" 2>&1 &
+  [[ " $SWEEPS " == *" $name "* ]] || return 0
+  "$PY" -m warpsph sweep "$case" --out "$WORK/sweep_$name" --device cuda "$@" > "$OUT/sweep_$name.log" 2>&1 &
 }
 
 for part in "$@"; do
@@ -38,8 +42,9 @@ for part in "$@"; do
       sweep poiseuille cases/poiseuille.toml --grid dx=1.25e-5
       wait
       echo "sweeps: $(( $(date +%s) - t0 )) s side by side"
-      for f in "$OUT"/sweep_*/sweep.csv; do echo "== $f"; cut -d, -f1-12 "$f"; done
-      find "$OUT" -name checkpoints -type d -prune -exec rm -rf {} +
+      for name in $SWEEPS; do
+        cp "$WORK/sweep_$name/sweep.csv" "$OUT/sweep_$name.csv" && echo "== $name" && cut -d, -f1-12 "$OUT/sweep_$name.csv"
+      done
       ;;
     bench)
       "$PY" benchmarks/bench_step.py --devices cuda:0 --sizes 50000,250000,1000000,4000000 --steps 8 \

@@ -47,11 +47,12 @@ def rows(path: Path) -> list[str]:
     with open(path, newline="") as f:
         data = [r for r in csv.DictReader(f) if r.get("status") == "ok"]
     data.sort(key=lambda r: (-float(r["dx"]), r["device"]))
-    out = ["| resolution | device | particles | steps | wall time | " + " | ".join(h for _, h, _, _ in cols) + " |",
+    out = ["| resolution | device, date | particles | steps | wall time | " + " | ".join(h for _, h, _, _ in cols) + " |",
            "|---" * (5 + len(cols)) + "|"]
     for r in data:
         vals = [fmt.format(scale * float(r[key])) if r.get(key) not in (None, "") else "–" for key, _, scale, fmt in cols]
-        out.append(f"| {across(case, float(r['dx']))} | {r['device']} | {int(r['particles']):,} | {int(r['steps']):,} | "
+        device = "CPU" if r["device"] == "cpu" else (r.get("device_name") or r["device"]).replace("NVIDIA ", "")
+        out.append(f"| {across(case, float(r['dx']))} | {device}, {r.get('date', '')} | {int(r['particles']):,} | {int(r['steps']):,} | "
                    f"{float(r['wall_s']):.1f} s | " + " | ".join(vals) + " |")
     return out
 

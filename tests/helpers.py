@@ -51,3 +51,16 @@ def resumed_and_uninterrupted(case, t_checkpoint: float, t_end: float, device: s
     b.restore_checkpoint(ck)
     b.advance_to(t_end)
     return a, b, ck
+
+
+def metric_series(case, device: str = "cpu") -> tuple[dict, Simulation]:
+    """Run a case to its t_end, reading its metrics at t = 0 and every output time, as a run folder's metrics.csv would:
+    ({column: array}, the simulation)."""
+    sim = Simulation(case, device)
+    rows = [sim.metrics() | {"t": 0.0}]
+    k = 0
+    while sim.t < case.t_end - 1e-9:
+        k += 1
+        sim.advance_to(min(k * case.output_every, case.t_end))
+        rows.append(sim.metrics() | {"t": sim.t})
+    return {key: np.array([r[key] for r in rows]) for key in rows[0]}, sim

@@ -31,7 +31,8 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
 def test_cuda_run_matches_the_cpu_to_round_off(case, sets):
     """The same run on the CPU and on CUDA (device PPE, CUDA graph) differs by no more than round-off grows to: within 20x
     the difference a one-ulp nudge of the CPU run's start makes (the two devices order floating-point sums differently),
-    and within 1e-4 of the fields' scale."""
+    and the positions and velocities within 1e-4 of their scale (a pressure near zero, as Couette's, amplifies round-off
+    relative to its own scale: 1.5e-3 on CUDA against 1.1e-3 for the nudge)."""
     c = load_case(CASES / case, sets)
     cpu, cuda = Simulation(c, "cpu"), Simulation(c, "cuda:0")
     nudged = Simulation(c, "cpu")
@@ -45,7 +46,8 @@ def test_cuda_run_matches_the_cpu_to_round_off(case, sets):
     assert cpu.steps == cuda.steps
     a, b, n = cpu.fields(), cuda.fields(), nudged.fields()
     for k in ("x", "v", "p"):
-        assert _rel(a[k], b[k]) <= max(20 * _rel(a[k], n[k]), 1e-6) and _rel(a[k], b[k]) < 1e-4, (k, _rel(a[k], b[k]), _rel(a[k], n[k]))
+        assert _rel(a[k], b[k]) <= max(20 * _rel(a[k], n[k]), 1e-6), (k, _rel(a[k], b[k]), _rel(a[k], n[k]))
+    assert _rel(a["x"], b["x"]) < 1e-4 and _rel(a["v"], b["v"]) < 1e-4
 
 
 def test_cuda_resume_repeats_the_run():

@@ -2,9 +2,8 @@
 
 The case writes the series out as its exact_velocity; the first test checks that text against the reference table
 (shared/reference/README.md section 3.2, `poiseuille_startup_exact_nondim.csv`, six decimals of u / u_max). Thresholds of
-the runs come from docs/validation.md section 9: L-inf |u - u_exact| / U(t_end) at t_end = 0.225 s (U: the exact field's
-largest speed then) measured 0.068 % at 20 across and falling with dx; the fast test allows 0.15 %, which a viscosity
-1 % off (0.72 %) fails.
+the runs come from docs/validation.md's table: L-inf |u - u_exact| / U(t_end) at t_end = 0.225 s (U: the exact field's
+largest speed then) measured 0.068 % at 20 across; the fast test allows 0.15 %, which a viscosity 1 % off (0.72 %) fails.
 """
 
 import csv
@@ -70,7 +69,7 @@ def test_poiseuille_coarse(device):
 @pytest.mark.slow
 def test_poiseuille_converges_early():
     """At Morris's first comparison time tau = 0.0225 the error falls at about second order over 20, 40, 80 across
-    (measured L-inf / u_max 0.050, 0.015, 0.0039 %); later the lattice bias of the Laplacian sets a floor (section 9)."""
+    (measured L-inf / u_max 0.050, 0.015, 0.0039 %); later the lattice bias of the Laplacian sets a floor (docs/validation.md)."""
     e20, e40, e80 = (linf_over_umax(dx, "t_end=0.0225") for dx in (5e-5, 2.5e-5, 1.25e-5))
     assert e20 > 2.5 * e40 > 2.5 * 2.5 * e80
     assert e40 < 2.5e-4

@@ -1,4 +1,4 @@
-"""The reference comparisons of warpsph/reference.py on synthetic series whose answer is known."""
+"""The reference comparisons of warpsph/reference/scores.py on synthetic series whose answer is known."""
 
 import numpy as np
 import pytest
@@ -38,19 +38,6 @@ def test_series_errors_skip_t0_missing_circularity_and_times_past_the_series():
     e = series_errors(t, y, v_bad, c_nan)
     assert e["rms_v_c"] < 1e-6
     assert e["rms_circularity"] < 1e-6
-
-
-def test_label_drift_of_a_series():
-    """label_drift is y_c(3) - y_c(0) - int v_c dt: zero for particles that move with their velocity (to Simpson's
-    error on 0.05 s outputs, far below the 0.27 mm the finest TC1 run drifts), and a drift put in is read back."""
-    from warpsph.reference.scores import label_drift
-
-    t = np.linspace(0.0, 3.0, 61)
-    v = 0.24 * (1.0 - np.exp(-t / 0.2)) - 0.03 * np.sin(2.0 * t)  # a rise with an early maximum
-    y = 0.5 + 0.24 * (t + 0.2 * np.exp(-t / 0.2) - 0.2) + 0.015 * (np.cos(2.0 * t) - 1.0)
-    assert abs(label_drift(t, y, v)) < 2e-5
-    assert label_drift(t, y - 1.6e-3 * t / 3.0, v) == pytest.approx(-1.6e-3, abs=2e-5)
-    assert np.isnan(label_drift(t[:30], y[:30], v[:30]))  # the run did not reach t = 3 s
 
 
 def test_a_series_that_stops_early_has_no_y_c_3():

@@ -108,7 +108,7 @@ def test_bubble_metrics_measure_the_drop_among_equal_densities():
 
 
 def test_viscous_drop_theory_limits():
-    """The viscous drop theory (warpsph.analytic) in its known limits: without viscosity the released drop follows
+    """The viscous drop theory (warpsph.reference.analytic) in its known limits: without viscosity the released drop follows
     cos(omega_2 t); without an outer fluid a 2D drop's mode 2 decays at 2 n (n - 1) nu / R^2 = 4 nu / R^2 to leading order
     in Oh (Lamb's free-drop result; the theory gives 0.98 of it at Oh = 0.002); and with a viscous outer fluid the correction is a
     boundary layer's, with equal parts in the frequency and the damping (s - s_inviscid proportional to sqrt(i))."""

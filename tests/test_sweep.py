@@ -160,11 +160,11 @@ def test_logged_wall_of_a_resumed_point(tmp_path):
     from warpsph.sweep import _logged_wall
 
     (tmp_path / "run.log").write_text(
-        "2026-12-21 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n"
-        "2026-12-21 10:01:00,000 INFO done: 17 steps to t = 0.1 s in 20.0 s on cuda:0 (31.5 s with the pieces before the resume); "
+        "1970-01-01 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n"
+        "1970-01-01 10:01:00,000 INFO done: 17 steps to t = 0.1 s in 20.0 s on cuda:0 (31.5 s with the pieces before the resume); "
         "outputs in x\n")
     assert _logged_wall(tmp_path) == 31.5
-    (tmp_path / "run.log").write_text("2026-12-21 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n")
+    (tmp_path / "run.log").write_text("1970-01-01 10:00:00,000 INFO done: 6 steps to t = 0.03 s in 12.5 s on cpu; outputs in x\n")
     assert _logged_wall(tmp_path) == 12.5
 
 

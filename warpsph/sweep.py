@@ -181,11 +181,14 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
 
 
 def _final_info(run_dir: Path) -> dict:
+    """The point's fluid particles and steps (final.npz), and the card and the day it ran on (resolved.toml)."""
     f = Path(run_dir) / "final.npz"
     if not f.is_file():
         return {}
     d = np.load(f)
-    return {"particles": int((d["tag"] == 0).sum()), "steps": int(d["steps"]) if "steps" in d else -1}
+    prov = read_resolved(run_dir).get("provenance", {})
+    return {"particles": int((d["tag"] == 0).sum()), "steps": int(d["steps"]) if "steps" in d else -1,
+            "device_name": prov.get("device_name", prov.get("device", "")), "date": str(prov.get("started", ""))[:10]}
 
 
 def make_client(scheduler: str | None, workers: int | None, device: str):

@@ -36,11 +36,6 @@ def _mpl():
     return plt
 
 
-def hysing_case_of(resolved: dict) -> int:
-    rho = sorted(ph["rho0"] for ph in resolved.get("phase", []))
-    return 2 if len(rho) >= 2 and rho[-1] / rho[0] > 100 else 1
-
-
 def _hysing_case_among(runs) -> int | None:
     """The Hysing test case (1 or 2) of the first run whose scene is one, or None: the reference the overlay draws."""
     scenes = [scene_reference(res) for _, _, res in runs]

@@ -424,7 +424,7 @@ class DevicePressureSolver:
     # --- the solve, written once: run eagerly or captured into a graph ---
     def _dot(self, a, b, out):
         """out[0] = a . b on the device, deterministic, without allocating (wp.utils.array_inner allocates scratch
-        memory, which a conditional body graph may not contain: CUDA capture failed with it on an H100, 2026-12-13)."""
+        memory, which a conditional body graph may not contain: CUDA capture failed with it on an H100)."""
         wp.launch_tiled(dot_blocks, dim=[self.partial.shape[0]], inputs=[a, b, self.partial], block_dim=DOT_BLOCK, device=self.device)
         wp.launch_tiled(sum_blocks, dim=[1], inputs=[self.partial], outputs=[out], block_dim=DOT_BLOCK, device=self.device)
 

@@ -12,7 +12,7 @@ def _near(a, b, rel: float = 1e-3) -> bool:
     return a.shape == b.shape and bool(np.all(np.abs(a - b) <= rel * np.maximum(np.abs(b), 1e-12) + 1e-12))
 
 
-# the benchmark scenes whose reference data warpsph/data holds: (densities, viscosities as mu or nu, sigma, gravity)
+# the benchmark scenes whose reference data reference/data holds: (densities, viscosities as mu or nu, sigma, gravity)
 _HYSING = {1: ((100.0, 1000.0), (1.0, 10.0), 24.5), 2: ((1.0, 1000.0), (0.1, 10.0), 1.96)}
 
 

@@ -51,7 +51,7 @@ def series_errors(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndar
     time of the difference, sqrt(int d^2 dt / T) by the trapezoid rule over the run's output times from the first one
     after t = 0 to the last one (at most the series' end), T the length of that span; y_c [m], v_c [m/s],
     circularity [-]. Unlike y_c(3), v_c,max and c_min, which are one point of a curve whose error changes sign along
-    it, this measures every output time (docs/validation.md section 2.9)."""
+    it, this measures every output time."""
     ref = hysing_series(case)
     out = {}
     for key, y in (("y_c", y_c), ("v_c", v_c), ("circularity", circ)):
@@ -63,22 +63,6 @@ def series_errors(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, circ: np.ndar
         d2 = (y[ok] - np.interp(tt, ref["t"], ref[key])) ** 2
         out[f"rms_{key}"] = float(np.sqrt(np.trapezoid(d2, tt) / (tt[-1] - tt[0])))
     return out
-
-
-def label_drift(t: np.ndarray, y_c: np.ndarray, v_c: np.ndarray, t_end: float = 3.0) -> float:
-    """y_c(t_end) - y_c(0) - int_0^t_end v_c dt [m]: how far the bubble's particles moved other than with their own
-    velocity (particle shifting, the position form of the density term), Simpson's rule on the output times.
-
-    The quadrature's own error is ~0.1 mm on Hysing TC1 with outputs every 0.05 s (Simpson against the trapezoid
-    rule; the drift summed step by step at dx = 1/80 agrees with it to 0.01 mm): docs/validation.md section 2.14."""
-    from scipy.integrate import simpson
-
-    t = np.asarray(t, dtype=float)
-    sel = t <= t_end + 1e-9
-    if sel.sum() < 3 or not _reaches(t[sel], t_end):
-        return float("nan")
-    y_c = np.asarray(y_c, dtype=float)
-    return float(y_c[sel][-1] - y_c[0] - simpson(np.asarray(v_c, dtype=float)[sel], x=t[sel]))
 
 
 TC2_V_SPLIT = 1.45  # [s] MooNMD's v_c minimum between TC2's two maxima (0.2218 m/s at t = 1.4489 s)
@@ -112,7 +96,7 @@ def hysing_scores(m: dict[str, np.ndarray], case: int, t_end: float = 3.0) -> tu
 
 def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
     """(sigma, R, rho_in, mu_in, rho_out, mu_out) of an oscillating-drop case (cases/oscillating_drop.toml) for the theory of
-    warpsph.analytic: the drop is the last phase, filled by an ellipse or a circle (R the radius of its area), the
+    warpsph.reference.analytic: the drop is the last phase, filled by an ellipse or a circle (R the radius of its area), the
     outer fluid the first."""
     drop, ambient = case.phases[-1], case.phases[0]
     f = drop.fill
@@ -128,7 +112,7 @@ def drop_parameters(case) -> tuple[float, float, float, float, float, float]:
 
 
 def drop_scores(t: np.ndarray, d: np.ndarray, params: tuple) -> dict[str, float]:
-    """A drop run's deformation D(t) against the linear viscous theory (warpsph.analytic.drop_response for params, the
+    """A drop run's deformation D(t) against the linear viscous theory (warpsph.reference.analytic.drop_response for params, the
     tuple of ``drop_parameters``), both fitted with c + A exp(-gamma t) cos(omega t + phi) at the run's output times:
     the fits, their relative errors, the rms of D/D(0) - eta/eta(0), D(0) and the inviscid omega_2."""
     sigma, radius, rho_in, _, rho_out, _ = params
