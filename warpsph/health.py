@@ -63,7 +63,9 @@ class RunHealth:
         self.volume_warned = [0.0] * len(case.phases)
 
     # -- after every step --------------------------------------------------------------------------
-    def after_step(self, sim, report, st: StepState) -> None:
+    def after_step(self, sim, report) -> None:
+        """The checks of a step, from its report and the reduction the clock read after it (sim.last_check)."""
+        st: StepState = sim.last_check
         if st.flag:
             xw = sim.scheme.state.x.numpy()[st.where]
             what = ("a non-finite velocity, pressure or position" if st.flag == BAD_NONFINITE
@@ -119,6 +121,7 @@ class RunHealth:
 
     # -- at every output -------------------------------------------------------------------------
     def after_output(self, sim, f: dict | None) -> None:
+        """The checks of an output (f: its fields, when the writer made them)."""
         self.check_compressive(sim, f)
         self.check_volume(sim)
 

@@ -1,8 +1,9 @@
 """Simulation: the clock of a case set up on a device.
 
 What is built once is the scheme (scheme.py: the particles, buffers and stages); this class chooses each step's size
-(``choose_dt``), advances to a time (``advance_to``) and runs to the end (``run``), handing each output to the writer
-and each step to the progress line. The checks that watch the run are health.py's.
+(``choose_dt``), advances to a time (``advance_to``) and runs to the end (``run``). What watches the run is attached as
+callbacks: ``on_step`` after every step (the health checks of health.py, then a progress line), ``on_output`` after every
+output (the checks that need the output's fields), and the writer of the run folder (output/folder.py).
 """
 
 from __future__ import annotations
@@ -83,8 +84,11 @@ class Simulation:
         nf = s.state.fluid_count
         rest_volume = np.bincount(s.host_phase, s.host_mass[:nf], len(case.phases)) / [ph.rho0 for ph in case.phases]
         self.health = RunHealth(case, rest_volume)
+        self.on_step = [self.health.after_step]  # callbacks(sim, report) after every step
+        self.on_output = [self.health.after_output]  # callbacks(sim, fields) after every output (fields: the writer's or None)
         self.limits = step_limits(case)
         self.check = StepCheck(nf, self.device)
+        self.last_check = None  # the last step's reduction (sph/timestep.py: StepState)
         self.t = 0.0
         self.steps = 0
         self.u_max = float(np.sqrt((s.state.v.numpy()[:nf] ** 2).sum(axis=1).max()))  # the first step's CFL sees the start
@@ -126,7 +130,8 @@ class Simulation:
         return min(1.0, dt / dt_ref)
 
     def advance_to(self, t_target: float, on_step=None) -> None:
-        """Step until t_target (landing on it exactly); on_step(sim, report) after every step."""
+        """Step until t_target (landing on it exactly); after every step the ``on_step`` callbacks, then on_step(sim, report)
+        if given."""
         while self.t < t_target - 1e-12 * max(1.0, abs(t_target)):
             dt, limit = self.choose_dt(t_target)
             gamma = self.step_fraction(dt, landed=True)
@@ -141,14 +146,14 @@ class Simulation:
             self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
             self.last_report = rep
             s = self.scheme
-            st = self.check.read(s.state, s.params, s.theta, s.r2_closest)
-            self.u_max = st.u_max
-            self.health.after_step(self, rep, st)
-            if on_step is not None:
-                on_step(self, rep)
+            self.last_check = self.check.read(s.state, s.params, s.theta, s.r2_closest)
+            self.u_max = self.last_check.u_max
+            for callback in self.on_step + ([on_step] if on_step is not None else []):
+                callback(self, rep)
 
     def run(self, writer=None, progress=None) -> RunSummary:
-        """Advance to t_end, writing an output (writer.output) at every output time; progress(sim, report) every step."""
+        """Advance to t_end: at every output time the writer's output (writer.output, which returns the output's fields)
+        and the ``on_output`` callbacks; progress(sim, report) after every step."""
         t0 = self._run_t0 = time.perf_counter()
         every = self.case.output_every
         if writer is not None and self.steps == 0 and not writer.rows:  # a resume from the step-0 checkpoint has its t = 0 row
@@ -161,7 +166,8 @@ class Simulation:
                 continue
             self.advance_to(target, on_step=progress)
             f = writer.output(self) if writer is not None else None
-            self.health.after_output(self, f)
+            for callback in self.on_output:
+                callback(self, f)
         wall = time.perf_counter() - t0
         self._run_t0 = None
         s = self.scheme.state
