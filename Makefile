@@ -7,7 +7,7 @@ DEMO_CASE ?= cases/bubble_hysing_tc1.toml
 DEMO_OUT ?= out/demo
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: setup demo test validate sweeps charts bench bench-gpu clean
+.PHONY: setup demo test validate sweeps charts figures bench bench-gpu clean
 
 # (Re)create the venv when it is missing or broken, reinstall when pyproject.toml changes.
 $(STAMP): pyproject.toml
@@ -23,7 +23,8 @@ demo: $(STAMP)
 	$(BIN)/warpsph run $(DEMO_CASE) --out $(DEMO_OUT) --overwrite --png --png-every 10
 	$(BIN)/warpsph plot $(DEMO_OUT)
 	@echo ""
-	@echo "Demo outputs in $(DEMO_OUT)/: metrics.csv, run.pvd (open in ParaView), frames/*.vtp, png/*.png, plots/*.png"
+	@echo "Demo outputs in $(DEMO_OUT)/: pictures png/frame_*.png and the movie png/run.mp4 (and .gif), plots over the"
+	@echo "benchmark plots/*.png, metrics.csv, run.pvd (open in ParaView) and frames/*.vtp"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -56,6 +57,21 @@ sweeps: $(STAMP)
 # the speed-accuracy charts of docs/validation.md and the README, drawn from docs/data
 charts: $(STAMP)
 	@for d in docs/data/*/; do $(BIN)/warpsph plot $$d --out docs/img/$$(basename $$d); done
+
+# every picture of the README and the docs: the charts, and runs of the cases drawn by warpsph render and plot
+# (about 7 minutes on one core)
+FIG := out/figures
+figures: charts
+	$(BIN)/warpsph run cases/bubble_hysing_tc1.toml --out $(FIG)/tc1 --overwrite --quiet --png --png-every 60
+	cp $(FIG)/tc1/png/frame_00060.png docs/img/demo_bubble.png
+	$(BIN)/warpsph plot $(FIG)/tc1
+	cp $(FIG)/tc1/plots/bubble_metrics.png $(FIG)/tc1/plots/bubble_shape.png docs/img/tc1/
+	$(BIN)/warpsph run cases/rayleigh_taylor.toml --out $(FIG)/rt --overwrite --quiet --output-every 0.5
+	$(BIN)/warpsph plot $(FIG)/rt
+	cp $(FIG)/rt/plots/rt_snapshots.png docs/img/rt/
+	@for c in couette poiseuille; do \
+		$(BIN)/warpsph run cases/$$c.toml --out $(FIG)/$$c --overwrite --quiet && $(BIN)/warpsph plot $(FIG)/$$c && \
+		cp $(FIG)/$$c/plots/profiles.png docs/img/$$c/; done
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_step.py

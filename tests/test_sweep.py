@@ -89,12 +89,12 @@ def test_reference_only_for_its_own_scene(tmp_path):
     """The bubble and y_tip metrics measure any scene's lightest phase; only the benchmark's own scene is scored and drawn
     against its reference. The shipped Hysing and Rayleigh-Taylor cases (the dimensionless form too) are recognised; the
     same parameters with the drop heavy instead of light, another sigma, or a wider box are not. Any run can be plotted:
-    plots/metrics.png draws every metrics.csv column."""
+    its metrics figure draws every metrics.csv column."""
     import tomllib
 
     from warpsph.case.load import load_case
     from warpsph.output.folder import resolved_toml
-    from warpsph.post.plot import plot_metrics
+    from warpsph.post.plot import metrics_figure
     from warpsph.reference.scenes import scene_reference
 
     cases = Path(__file__).resolve().parents[1] / "cases"
@@ -113,8 +113,8 @@ def test_reference_only_for_its_own_scene(tmp_path):
     m = {"t": [0.0, 1.0], "step": [0, 5], "kinetic_energy": [1.0, 0.5], "v_max": [1.0, 0.7]}
     import numpy as np
 
-    path = plot_metrics(tmp_path, {k: np.array(v, float) for k, v in m.items()}, {"name": "x", "dx": 0.1})
-    assert path.is_file() and path.name == "metrics.png"
+    fig = metrics_figure({k: np.array(v, float) for k, v in m.items()}, {"name": "x", "dx": 0.1})
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 2
 
 
 def test_grid_list_values_stay_whole():

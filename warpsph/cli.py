@@ -72,9 +72,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--png-every", type=int, default=1, help="with --png: every K-th frame (and the last)")
     r.add_argument("--quiet", action="store_true", help="print nothing but errors (run.log still gets everything)")
     sub.add_parser("info", help="versions and the devices Warp sees", description="Print versions and devices.")
-    rd = sub.add_parser("render", help="PNG frames of a run folder", description="Render PNG images of a run's VTK frames (off-screen).")
+    rd = sub.add_parser("render", help="pictures and a movie of a run folder",
+                        description="Render PNG pictures of a run's VTK frames (off-screen), and an animated GIF and an MP4 of them.")
     rd.add_argument("run_dir")
-    rd.add_argument("--field", default=None, help="colour particles by this field (default: phase, or |v| for one phase)")
+    rd.add_argument("--field", default=None, help="phase, or a field shown as an image: v, vx, vy, p, rho, vorticity "
+                                                  "(default: phase, or v for one phase)")
     rd.add_argument("--frames", default="all", help="'all', 'last' or a comma list of frame numbers")
     rd.add_argument("--every", type=int, default=1, help="with --frames all: render every K-th frame (and the last)")
     sw = sub.add_parser("sweep", help="run the Cartesian product of case-key values on Dask",

@@ -10,7 +10,7 @@ import warp as wp
 
 from .errors import SimulationError
 from .reference.analytic import couette_antisymmetric
-from .sph.kernel import w_quintic
+from .sph.interpolate import Grid, GridSampler
 from .sph.viscosity import compute_velocity_gradient
 
 
@@ -69,25 +69,6 @@ CONTOUR_H_FACTOR = 2.0
 CONTOUR_SUBDIV = 4
 
 
-@wp.kernel
-def _colour_on_grid(grid: wp.uint64, x3: wp.array(dtype=wp.vec3), color: wp.array(dtype=float), origin: wp.vec2,
-                    step: float, nx: int, h: float, out: wp.array(dtype=float)):
-    """Shepard-normalised kernel average of the colour at grid node tid (Eq. 25 at a point); -1 with no particle."""
-    tid = wp.tid()
-    q = wp.vec3(origin[0] + float(tid % nx) * step, origin[1] + float(tid // nx) * step, 0.0)
-    num = float(0.0)
-    den = float(0.0)
-    for j in wp.hash_grid_query(grid, q, 3.0 * h):
-        r = wp.length(q - x3[j])
-        w = w_quintic(r, h)
-        num += color[j] * w
-        den += w
-    v = float(-1.0)
-    if den > 0.0:
-        v = num / den
-    out[tid] = v
-
-
 def colour_contour(x: np.ndarray, color: np.ndarray, dx: float, h: float, select: np.ndarray | None = None,
                    device="cpu") -> list[np.ndarray]:
     """Lines (each (n, 2)) of the 0.5 contour of the colour of the points x, smoothed with the quintic kernel at h.
@@ -102,23 +83,10 @@ def colour_contour(x: np.ndarray, color: np.ndarray, dx: float, h: float, select
     sel = x if select is None else x[select]
     if len(sel) == 0:
         return []
-    step = dx / CONTOUR_SUBDIV
-    lo = sel.min(axis=0) - 4.0 * h
-    n = np.ceil((sel.max(axis=0) + 4.0 * h - lo) / step).astype(int) + 1
-    with wp.ScopedDevice(device):
-        x3 = wp.array(np.c_[x, np.zeros(len(x))].astype(np.float32), dtype=wp.vec3)
-        col = wp.array(np.asarray(color, dtype=np.float32), dtype=float)
-        cells = np.clip(np.ceil((x.max(axis=0) - x.min(axis=0)) / (3.0 * h)).astype(int) + 1, 1, 2048)
-        grid = wp.HashGrid(int(cells[0]), int(cells[1]), 1)
-        grid.build(x3, 3.0 * h)
-        out = wp.zeros(int(n[0] * n[1]), dtype=float)
-        wp.launch(_colour_on_grid, dim=out.shape[0], inputs=[grid.id, x3, col, wp.vec2(float(lo[0]), float(lo[1])),
-                                                             float(step), int(n[0]), float(h)], outputs=[out])
-        z = out.numpy().astype(np.float64).reshape(n[1], n[0])
-    z[z < 0.0] = 1.0
-    gx = lo[0] + step * np.arange(n[0])
-    gy = lo[1] + step * np.arange(n[1])
-    X, Y = np.meshgrid(gx, gy)
+    grid = Grid.covering(sel.min(axis=0) - 4.0 * h, sel.max(axis=0) + 4.0 * h, dx / CONTOUR_SUBDIV)
+    z = GridSampler(x, h, device).average(color, grid)
+    z[z < 0.0] = 1.0  # no particle within 3h: counted as heavy phase
+    X, Y = np.meshgrid(*grid.axes())
     return list(contourpy.contour_generator(X, Y, z).lines(0.5))
 
 

@@ -16,8 +16,10 @@ import numpy as np
 import warp as wp
 
 from .metrics import evaluate
+from .post.frames import Frame, Scene
+from .post.render import frame_figure
 from .case.checks import velocity_expressions
-from .case.load import load_case as read_case
+from .case.load import case_to_dict, load_case as read_case
 from .case.particles import jitter_offsets
 from .case.schema import Case, Solver, body_acceleration
 from .errors import PPEError, SimulationError
@@ -194,6 +196,12 @@ class Simulation:
     def metrics(self, f: dict | None = None) -> dict[str, float]:
         """The case's metrics; f: this output's frame_fields, when the caller has them (else they are made here)."""
         return evaluate(self, self.case.metrics, f)
+
+    def plot(self, field: str | None = None):
+        """A matplotlib Figure of the particles now, as ``warpsph render`` draws a frame: the phases (the default with two or
+        more) or a field ("v", "vx", "vy", "p", "rho", "vorticity"), the walls and the interface."""
+        field = field or ("phase" if len(self.case.phases) >= 2 else "v")
+        return frame_figure(Frame.from_fields(self.fields(), self.t), Scene.from_resolved(case_to_dict(self.case)), field)
 
     # ---- the start, checkpoints and resume -----------------------------------------------------------
     def jitter(self, eps: float, seed: int) -> None:

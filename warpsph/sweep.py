@@ -186,8 +186,9 @@ def _final_info(run_dir: Path) -> dict:
     if not f.is_file():
         return {}
     d = np.load(f)
-    prov = read_resolved(run_dir).get("provenance", {})
-    return {"particles": int((d["tag"] == 0).sum()), "steps": int(d["steps"]) if "steps" in d else -1,
+    res = read_resolved(run_dir)
+    prov = res.get("provenance", {})
+    return {"case": res.get("name", ""), "particles": int((d["tag"] == 0).sum()), "steps": int(d["steps"]) if "steps" in d else -1,
             "device_name": prov.get("device_name", prov.get("device", "")), "date": str(prov.get("started", ""))[:10]}
 
 
