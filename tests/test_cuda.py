@@ -68,7 +68,7 @@ def test_cuda_step_reductions_match_the_host():
     sim = Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"]), "cuda:0")
     sim.advance_to(0.05)
     s = sim.scheme
-    st = sim.check.read(s.state, s.params, s.theta, s.r2_closest)
+    st = sim.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface)
     nf = s.state.fluid_count
     v = s.state.v.numpy()[:nf].astype(np.float64)
     assert st.u_max == pytest.approx(np.sqrt((v**2).sum(axis=1).max()), rel=1e-6)

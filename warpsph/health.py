@@ -102,6 +102,7 @@ class RunHealth:
             return
         s = sim.scheme
         q_all = s.theta.numpy()[: s.state.fluid_count] * s.params.wall_volume
+        q_all[s.surface.numpy() != 0] = np.inf  # a free surface's support is truncated, not a void
         i = int(np.argmin(q_all))
         q = float(q_all[i])
         if quiet(q):
@@ -140,12 +141,18 @@ class RunHealth:
         return c
 
     def phase_volume_change(self, sim) -> list[float]:
-        """Per phase, sum m / rho over its particles (rho = m Theta where they are now) over sum m / rho0, minus 1. Reads
-        rho as the last density update left it: call after an output or a refresh."""
+        """Per phase, sum m / rho over its particles (rho = m Theta where they are now) over sum m / rho0, minus 1, away
+        from a free surface (where the support is truncated). Reads rho as the last density update left it: call after an
+        output or a refresh."""
         s = sim.scheme
         nf = s.state.fluid_count
-        vol = np.bincount(s.host_phase, s.host_mass[:nf] / s.state.rho.numpy()[:nf], len(self.case.phases))
-        return [float(v / r - 1.0) if r > 0 else 0.0 for v, r in zip(vol, self.rest_volume)]
+        inside = s.surface.numpy() == 0
+        n_ph = len(self.case.phases)
+        rest = self.rest_volume
+        if not inside.all():
+            rest = np.bincount(s.host_phase[inside], s.host_mass[:nf][inside], n_ph) / [ph.rho0 for ph in self.case.phases]
+        vol = np.bincount(s.host_phase[inside], (s.host_mass[:nf] / s.state.rho.numpy()[:nf])[inside], n_ph)
+        return [float(v / r - 1.0) if r > 0 else 0.0 for v, r in zip(vol, rest)]
 
     def check_volume(self, sim) -> list[float]:
         """Warns when a phase's volume has changed by more than VOLUME_WARN, and again each time the change doubles."""

@@ -254,7 +254,33 @@ def pressure_jump(sim, f) -> dict[str, float]:
     return {"pressure_jump": jump, "laplace_jump": sim.case.sigma / float(np.sqrt(vol.sum() / np.pi))}
 
 
+def free_surface(sim, f) -> dict[str, float]:
+    """The free surface: the height of the highest fluid particle within 2 dx of the box's left and right sides
+    (surface_left, surface_right [m]: a standing wave's elevation at the walls), the spread of the surface particles'
+    heights (surface_spread: max - min over those more than 3h from the side walls [m], 0 for a flat surface at rest) and
+    the number of surface particles."""
+    fl = f["tag"] == 0
+    x = f["x"][fl]
+    lo, hi, dx = sim.case.domain.lower, sim.case.domain.upper, sim.case.dx
+    surf = f["surface"][fl] != 0 if "surface" in f else np.zeros(len(x), bool)
+    left, right = x[:, 0] < lo[0] + 2.0 * dx, x[:, 0] > hi[0] - 2.0 * dx
+    away = surf & (x[:, 0] > lo[0] + 3.0 * sim.case.h) & (x[:, 0] < hi[0] - 3.0 * sim.case.h)
+    return {"surface_left": float(x[left, 1].max()) if left.any() else float("nan"),
+            "surface_right": float(x[right, 1].max()) if right.any() else float("nan"),
+            "surface_spread": float(np.ptp(x[away, 1])) if away.any() else float("nan"), "surface_particles": float(surf.sum())}
+
+
+def front(sim, f) -> dict[str, float]:
+    """A dam break's surge front: the largest x of the fluid particles within 2 dx of the floor [m] (front_x)."""
+    fl = f["tag"] == 0
+    x = f["x"][fl]
+    low = x[:, 1] < sim.case.domain.lower[1] + 2.0 * sim.case.dx
+    return {"front_x": float(x[low, 0].max()) if low.any() else float("nan")}
+
+
 REGISTRY = {
+    "free_surface": free_surface,
+    "front": front,
     "pressure_jump": pressure_jump,
     "bubble": bubble,
     "y_tip": y_tip,

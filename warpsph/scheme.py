@@ -4,9 +4,11 @@ method (seed Section 2.4), top to bottom:
     1  r*   = r^n + dt u^n                                 (Eq. 11)
     2  neighbours at r* (hash grid -> CSR list)
     3  Theta, rho = m Theta                                 (Eq. 26)
-    4  a    = CSF acceleration                              (Eqs. 18-31; scenes with a surface tension)
+    3b the free surface's particles and their pressures     (scenes with empty space; sph/free_surface.py)
+    4  a    = CSF acceleration                              (Eqs. 18-31; scenes with two phases and a surface tension)
     5  u*   = u^n + dt (g + (mu/rho) lap u + a)             (Eqs. 12-13)
-    6  A p  = b  assembled on the device                    (Eqs. 14-15; b from u* - (1 - gamma) u^n, ppe/assemble.py)
+    6  A p  = b  assembled on the device                    (Eqs. 14-15; b from u* - (1 - gamma) u^n; Dirichlet rows on a
+                                                           free surface; ppe/assemble.py)
     7  p    = AMG- or LU-preconditioned CG (host) or AMG-PCG on the device
     8  u^{n+1} = u* - dt grad p / rho                       (Eq. 16)
     9  r^{n+1} = r^n + dt (u^{n+1} + u^n) / 2               (Eq. 17)
@@ -26,13 +28,14 @@ import numpy as np
 import warp as wp
 
 from .case.particles import build_particles
-from .case.schema import Case, body_acceleration, csf_balanced, gravity_across_walls, hydrostatic_split
+from .case.schema import Case, body_acceleration, csf_balanced, free_surface, gravity_across_walls, hydrostatic_split
 from .ppe.assemble import PPEAssembler
 from .ppe.device import DevicePressureSolver
 from .ppe.host import HostPressureSolver
 from .sph.density import compute_density
+from .sph.free_surface import FreeSurface
 from .sph.neighbors import NeighborList
-from .sph.projection import advance_position, correct_velocity, predict_position, wrap_positions
+from .sph.projection import advance_position, correct_velocity_kernel, predict_position, wrap_positions
 from .sph.shifting import Shifting
 from .sph.state import ParticleState, SphParams, make_state
 from .sph.surface_tension import Colour, SurfaceTension
@@ -71,6 +74,7 @@ def sph_params(case: Case, fluid_count: int) -> SphParams:
     prm.wall_volume = (hi[0] - lo[0]) / nx * (hi[1] - lo[1]) / ny
     prm.beta_max = BETA_MAX
     prm.fluid_count = fluid_count
+    prm.gravity_split = wp.vec2(*(gravity_across_walls(case) if hydrostatic_split(case) else (0.0, 0.0)))
     return prm
 
 
@@ -110,20 +114,31 @@ class Scheme:
         self.grad_v = wp.zeros(nf if jump else 1, dtype=wp.mat22, device=device)
         self.predict_kernel = predict_velocity_kernel(jump)
         self.velocity_gradient = self._velocity_gradient if jump else _no_stage
+        # a free surface: its particles' flags (0 everywhere in a closed box, where the checks read them too)
+        self.surface = wp.zeros(nf, dtype=wp.int32, device=device)
+        self.free = FreeSurface(nf, case.sigma, gravity_across_walls(case), hydrostatic_split(case), self.surface,
+                                 device) if free_surface(case) else None
+        self.detect_surface = self._detect_surface if self.free is not None else _no_stage
+        self.p_dirichlet = self.free.p_dirichlet if self.free is not None else wp.zeros(1, dtype=wp.float64, device=device)
+        self.inward = self.free.inward if self.free is not None else wp.zeros(1, dtype=wp.vec2, device=device)
         self.colour = Colour(self.state.phase.numpy(), nf, rho0, device) if len(case.phases) >= 2 else None
-        self.csf = SurfaceTension(case.sigma, rho0, csf_balanced(case), self.colour) if case.sigma > 0 else None
+        two_phase_csf = case.sigma > 0 and self.free is None
+        self.csf = SurfaceTension(case.sigma, rho0, csf_balanced(case), self.colour) if two_phase_csf else None
         self.surface_tension = self._surface_tension if self.csf is not None else _no_stage
-        self.shifting = Shifting(case.shifting.coefficient, nf, device) if case.shifting.enabled else None
+        self.shifting = (Shifting(case.shifting.coefficient, nf, device, self.free is not None) if case.shifting.enabled
+                         else None)
         self.shift = self._shift if self.shifting is not None else _no_stage
+        self.correct_kernel = correct_velocity_kernel(self.free is not None)
         self.pressure = self._pressure_solver()
 
     def _pressure_solver(self):
         s, nf, cuda = self.case.solver, self.state.fluid_count, self.device.startswith("cuda")
-        self.assembler = PPEAssembler(nf, self.device)
+        closed = self.free is None  # no Dirichlet rows: A's null space is the constants
+        self.assembler = PPEAssembler(nf, self.device, free_surface=not closed)
         backend = s.ppe_backend if s.ppe_backend != "auto" else ("device" if cuda else "host")
         if backend == "device":
-            return DevicePressureSolver(nf, self.device, s.ppe_tol, s.ppe_maxiter, graph=cuda)
-        return HostPressureSolver(nf, s.ppe_tol, s.ppe_maxiter)
+            return DevicePressureSolver(nf, self.device, s.ppe_tol, s.ppe_maxiter, graph=cuda, singular=closed)
+        return HostPressureSolver(nf, s.ppe_tol, s.ppe_maxiter, singular=closed)
 
     # ---------------------------------------------------------------------------------------------
     def step(self, dt: float, gamma: float, u_max: float, dt_limit: str = "") -> StepReport:
@@ -137,6 +152,7 @@ class Scheme:
             self.neighbors.build(self.state.x, self.params)  # 2
         with tm("density"):
             self.update_density()  # 3
+            self.detect_surface()  # 3b
         with tm("surface_tension"):
             self.surface_tension()  # 4
         with tm("predict_velocity"):
@@ -144,8 +160,8 @@ class Scheme:
             self.predict_velocities()  # 5
         alpha, keep = self.ppe_shares(gamma)
         with tm("ppe_assemble"):
-            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.neighbors, self.params,
-                                             self.dt, alpha, keep)  # 6
+            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.surface, self.p_dirichlet,
+                                             self.neighbors, self.params, self.dt, alpha, keep)  # 6
         with tm("ppe_solve"):
             rep = self.pressure.solve(system, self.theta, self.state.p)  # 7
         with tm("correct"):
@@ -180,6 +196,9 @@ class Scheme:
         wp.launch(compute_density, dim=s.fluid_count, inputs=[s.x, s.m, nl.start, nl.nbr, self.params],
                   outputs=[self.theta, s.rho, self.r2_closest], device=self.device)
 
+    def _detect_surface(self) -> None:
+        self.free.detect(self.state, self.theta, self.neighbors, self.params)
+
     def _surface_tension(self) -> None:
         self.csf.compute(self.state, self.theta, self.neighbors, self.params, self.accel)
 
@@ -197,9 +216,9 @@ class Scheme:
 
     def correct_velocities(self, keep: float) -> None:
         s, nl = self.state, self.neighbors
-        wp.launch(correct_velocity, dim=s.fluid_count,
+        wp.launch(self.correct_kernel, dim=s.fluid_count,
                   inputs=[s.x, self.v_star, s.v, float(keep), s.p, self.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall,
-                          nl.start, nl.nbr, self.params, self.dt],
+                          self.surface, nl.start, nl.nbr, self.params, self.dt],
                   outputs=[self.v_new], device=self.device)
 
     def advance_positions(self) -> None:
@@ -208,7 +227,7 @@ class Scheme:
                   outputs=[s.x, s.v], device=self.device)
 
     def _shift(self, u_max: float, dt: float) -> None:
-        self.shifting.apply(self.state, self.theta, self.neighbors, self.params, u_max, dt)
+        self.shifting.apply(self.state, self.theta, self.surface, self.inward, self.neighbors, self.params, u_max, dt)
 
     # ---- outside the step ----------------------------------------------------------------------
     def refresh(self) -> None:
@@ -216,19 +235,20 @@ class Scheme:
         step's PPE needed them): for outputs and metrics."""
         self.neighbors.build(self.state.x, self.params)
         self.update_density()
+        self.detect_surface()
         if self.colour is not None:
             self.colour.smooth(self.state, self.neighbors, self.params)
 
     def fields(self) -> dict[str, np.ndarray]:
         """x (N,2), v (N,2), p, rho, phase, tag as numpy arrays (fluid first, then walls). p is the whole pressure: under the
-        hydrostatic split the solved p plus rho0 g_w . (x - the fluid's mean position), which keeps the gauge (the fluid's
-        volume-mean pressure zero; equal particle volumes)."""
+        hydrostatic split the solved p plus rho0 g_w . x, less, in a closed box, its fluid mean (which keeps the gauge: the
+        fluid's volume-mean pressure zero; equal particle volumes); a free surface's pressure is absolute."""
         f = self.state.numpy()
         rho0, gw = self.hydrostatic
         if rho0 > 0.0 and any(gw):
             nf = self.state.fluid_count
             x = f["x"][:nf]
-            f["p"][:nf] += rho0 * ((x - x.mean(axis=0)) @ np.array(gw))
+            f["p"][:nf] += rho0 * ((x - (0.0 if self.free is not None else x.mean(axis=0))) @ np.array(gw))
         return f
 
     def reset_solvers(self) -> None:

@@ -21,7 +21,7 @@ from .post.render import frame_figure
 from .case.checks import velocity_expressions
 from .case.load import case_to_dict, load_case as read_case
 from .case.particles import jitter_offsets
-from .case.schema import Case, Solver, body_acceleration
+from .case.schema import Case, Solver, body_acceleration, free_surface
 from .errors import PPEError, SimulationError
 from .health import RunHealth, warn_at_start
 from .scheme import Scheme, StepReport
@@ -68,8 +68,10 @@ def step_limits(case: Case) -> TimeStepLimits:
     """The case's time-step limits, with its coefficients and with the defaults (the reference step)."""
     walls = [case.wall(side) for side in ("bottom", "top", "left", "right")]
     rho0 = [ph.rho0 for ph in case.phases]
+    # a free surface feels the whole gravity (through its pressure under the hydrostatic split)
+    g = case.gravity if free_surface(case) else body_acceleration(case)
     scales = StepScales(h=case.h, nu_max=effective_nu_max(rho0, [case.phase_mu(ph) for ph in case.phases]),
-                        g=math.hypot(*body_acceleration(case)), rho_mean=sum(rho0) / len(rho0), sigma=case.sigma,
+                        g=math.hypot(*g), rho_mean=sum(rho0) / len(rho0), sigma=case.sigma,
                         wall_speed=max([math.hypot(*w.velocity) for w in walls if w is not None] + [0.0]))
     return TimeStepLimits(scales, case.solver, Solver())
 
@@ -148,7 +150,7 @@ class Simulation:
             self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
             self.last_report = rep
             s = self.scheme
-            self.last_check = self.check.read(s.state, s.params, s.theta, s.r2_closest)
+            self.last_check = self.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface)
             self.u_max = self.last_check.u_max
             for callback in self.on_step + ([on_step] if on_step is not None else []):
                 callback(self, rep)
@@ -191,6 +193,8 @@ class Simulation:
         f = self.fields()
         if self.scheme.colour is not None:
             f["color"] = self.scheme.colour.color_s.numpy().astype(np.float64)
+        if self.scheme.free is not None:  # 1 on the free surface (fluid), 0 elsewhere
+            f["surface"] = np.concatenate([self.scheme.surface.numpy(), np.zeros(self.state.wall_count, np.int32)])
         return f
 
     def metrics(self, f: dict | None = None) -> dict[str, float]:

@@ -209,8 +209,12 @@ def check_surface_tension(case: Case) -> None:
     if case.surface_tension is None:
         return
     _non_negative("surface_tension.sigma", case.surface_tension.sigma)
-    if case.sigma > 0 and len(case.phases) < 2:
-        _fail("surface_tension", "needs at least two phases (an interface)")
+    empty = not any(ph.fill.remaining for ph in case.phases)  # a free surface
+    if case.sigma > 0 and len(case.phases) < 2 and not empty:
+        _fail("surface_tension", "needs an interface: two phases, or one with a free surface (no phase filling \"remaining\")")
+    if case.sigma > 0 and empty and len(case.phases) > 1:
+        _fail("surface_tension", "with a free surface, one phase (its surface against the empty space); several phases under "
+                                 "empty space carry no surface tension")
     if case.sigma > 0 and len(case.phases) > 2:
         # the colour function is 1 in the heaviest phase and 0 elsewhere: an interface between two other phases would
         # carry no tension

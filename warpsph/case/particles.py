@@ -3,7 +3,7 @@
 Fluid sites sit on a square lattice at lower + (i + 1/2) * spacing; along each axis the spacing is
 L / round(L / dx), so the lattice fits the box exactly (and periodic seams have no gap). Each site
 belongs to the last listed phase whose shape contains it, else to the phase that fills
-"remaining". Wall particles fill ceil(3h / dx) layers outside every non-periodic side (corner
+"remaining"; without one, the sites no shape claims stay empty (the scene has a free surface). Wall particles fill ceil(3h / dx) layers outside every non-periodic side (corner
 squares included when two walls meet); a corner particle takes the bottom/top wall's type and
 velocity and the diagonal normal of its corner.
 """
@@ -99,8 +99,8 @@ def build_particles(case: Case) -> tuple[dict[str, np.ndarray], int]:
     rem = [k for k, ph in enumerate(case.phases) if ph.fill.remaining]
     if rem:
         phase[phase < 0] = rem[0]
-    if np.any(phase < 0):
-        raise CaseError('phase: part of the domain is empty; give one phase fill = "remaining" (free surfaces are not supported)')
+    claimed = phase >= 0  # without a phase filling "remaining" the rest of the box is empty: a free surface
+    x, y, phase = x[claimed], y[claimed], phase[claimed]
     for k, ph in enumerate(case.phases):
         if not np.any(phase == k):
             raise CaseError(f"phase[{k}].fill: covers no lattice site at dx = {case.dx:g}")

@@ -13,7 +13,7 @@ WALL_SIDES = ("bottom", "top", "left", "right")
 WALL_TYPES = ("no-slip", "free-slip")
 PPE_BACKENDS = ("auto", "host", "device")
 METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "deformation", "disorder", "net_flux",
-           "velocity_error", "compressive", "pressure_jump")
+           "velocity_error", "compressive", "pressure_jump", "free_surface", "front")
 FILL_SHAPES = ("circle", "ellipse", "box", "sine")
 
 
@@ -184,10 +184,16 @@ def gravity_across_walls(case: Case) -> tuple[float, float]:
     return tuple(0.0 if case.domain.periodic[k] else float(case.gravity[k]) for k in range(2))
 
 
+def free_surface(case: Case) -> bool:
+    """Whether the scene has a free surface: no phase fills "remaining", so the rest of the box is empty."""
+    return not any(ph.fill.remaining for ph in case.phases)
+
+
 def hydrostatic_split(case: Case) -> bool:
-    """Whether the PPE solves for p - rho0 g_w . x (one fluid: docs/method.md, "Hydrostatic split"): a closed
-    direction's gravity is then balanced by pressure alone, and a tank of water at rest stays at rest. With several
-    fluids the whole gravity acts on the particles (the seed's form)."""
+    """Whether the PPE solves for p - rho0 g_w . x (one fluid: docs/method.md, "Hydrostatic split"): a closed direction's
+    gravity is then balanced by pressure alone, and a tank of water at rest stays at rest, in a closed box and under a
+    free surface (whose pressure, ambient in p, is -rho0 g_w . x in p - rho0 g_w . x). With several fluids the whole
+    gravity acts on the particles (the seed's form)."""
     return len(case.phases) == 1
 
 

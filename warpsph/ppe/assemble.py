@@ -28,10 +28,11 @@ where its divergence is the constraint error being relaxed) and in the wall jump
 and this is the seed's projection exactly.
 
 Null space: with walls and periodic sides only A has the constant vector as its null space. The solvers project b onto
-the range (subtract its mean) and fix the gauge by setting the volume-weighted mean fluid pressure to zero.
+the range (subtract its mean) and fix the gauge by setting the volume-weighted mean fluid pressure to zero. A free
+surface gives the PPE Dirichlet rows (sph/free_surface.py): A is then non-singular and the pressure absolute.
 
 Assembly: ``count_ppe_rows`` (1 + fluid neighbours) -> ``wp.utils.array_scan`` -> ``fill_ppe_rows`` (diagonal first,
-then the fluid neighbours in neighbour-list order) writes indptr, indices, data and b in float64. On the CPU the arrays
+then the fluid neighbours in neighbour-list order; both kernels specialised once for a scene with a free surface) writes indptr, indices, data and b in float64. On the CPU the arrays
 are handed to scipy.sparse without a copy.
 """
 
@@ -46,18 +47,33 @@ from ..sph.walls import wall_pressure_jump
 from .system import PPESystem
 
 
-@wp.kernel
-def count_ppe_rows(
-    tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32), nbr: wp.array(dtype=wp.int32), counts: wp.array(dtype=wp.int32),
-    meta: wp.array(dtype=wp.int32),
-):
-    i = wp.tid()
-    c = int(1)
-    for k in range(start[i], start[i + 1]):
-        if tag[nbr[k]] == TAG_FLUID:
-            c += 1
-    counts[i] = c
-    wp.atomic_max(meta, 1, c)  # the widest row (the device solver's ELL width)
+def count_rows_kernel(free_surface: bool):
+    """Entries per row: 1 + the fluid neighbours; with a free surface a surface particle's row is its Dirichlet diagonal
+    alone, and no row holds a surface particle's column (its pressure is known)."""
+
+    @wp.kernel(module="unique")
+    def count_ppe_rows(
+        tag: wp.array(dtype=wp.int32), surface: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32),
+        nbr: wp.array(dtype=wp.int32), counts: wp.array(dtype=wp.int32), meta: wp.array(dtype=wp.int32),
+    ):
+        i = wp.tid()
+        c = int(1)
+        dirichlet = False
+        if wp.static(free_surface):
+            dirichlet = surface[i] != 0
+        if not dirichlet:
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                if tag[j] == TAG_FLUID:
+                    known = False
+                    if wp.static(free_surface):
+                        known = surface[j] != 0
+                    if not known:
+                        c += 1
+        counts[i] = c
+        wp.atomic_max(meta, 1, c)  # the widest row (the device solver's ELL width)
+
+    return count_ppe_rows
 
 
 @wp.kernel
@@ -65,85 +81,113 @@ def copy_nnz(indptr: wp.array(dtype=wp.int32), n: int, meta: wp.array(dtype=wp.i
     meta[0] = indptr[n]
 
 
-@wp.kernel
-def fill_ppe_rows(
-    x: wp.array(dtype=wp.vec2),
-    v_star: wp.array(dtype=wp.vec2),
-    v_old: wp.array(dtype=wp.vec2),
-    x_old: wp.array(dtype=wp.vec2),
-    theta: wp.array(dtype=float),
-    rho: wp.array(dtype=float),
-    tag: wp.array(dtype=wp.int32),
-    n_wall: wp.array(dtype=wp.vec2),
-    corner: wp.array(dtype=wp.int32),
-    v_wall: wp.array(dtype=wp.vec2),
-    start: wp.array(dtype=wp.int32),
-    nbr: wp.array(dtype=wp.int32),
-    indptr: wp.array(dtype=wp.int32),
-    prm: SphParams,
-    dt: wp.array(dtype=float),
-    alpha: float,
-    keep: float,
-    indices: wp.array(dtype=wp.int32),
-    data: wp.array(dtype=wp.float64),
-    b: wp.array(dtype=wp.float64),
-):
-    """Row i of A and b (Eqs. 14-15): alpha is this step's density-invariance coefficient, keep the share of u^n left
-    out of the source (measured at x_old, the step's r^n)."""
-    i = wp.tid()
-    xi = x[i]
-    ui = v_star[i]
-    u0i = v_old[i]
-    rho_i = rho[i]
-    vol_i = wp.float64(1.0 / theta[i])
-    h = dt[0]
-    row = indptr[i]
-    indices[row] = i
-    k_out = row + 1
-    diag = wp.float64(0.0)
-    div_i = float(0.0)
-    lap_wall = float(0.0)
-    for k in range(start[i], start[i + 1]):
-        j = nbr[k]
-        r = pair_vector(xi, x[j], prm)
-        rr = wp.length(r)
-        gw = wp.vec2(0.0, 0.0)
-        if rr > 0.0:
-            gw = grad_w_quintic(r, rr, prm.h)
-        f = wp.dot(r, gw) / (rr * rr + prm.eta2)
-        if tag[j] == TAG_FLUID:
-            vol_j = 1.0 / theta[j]
-            if keep > 0.0:
-                # u^n's share at its own positions r^n, where its divergence is the old constraint error; the change
-                # from r^n to r* (the flow's own pressure source) stays in the source whole
-                r0 = pair_vector(x_old[i], x_old[j], prm)
-                rr0 = wp.length(r0)
-                gw0 = wp.vec2(0.0, 0.0)
-                if rr0 > 0.0:
-                    gw0 = grad_w_quintic(r0, rr0, prm.h)
-                div_i += vol_j * (wp.dot(v_star[j] - ui, gw) - keep * wp.dot(v_old[j] - u0i, gw0))
+def fill_rows_kernel(free_surface: bool):
+    """The kernel that writes row i of A and b (Eqs. 14-15), specialised once: with a free surface a surface particle's
+    row is D_ii p_i = D_ii p_dir_i (its pressure the ambient one plus, with a surface tension, sigma kappa), and a row's
+    surface neighbour j moves w_ij p_dir_j to the right-hand side instead of taking a column."""
+
+    @wp.kernel(module="unique")
+    def fill_ppe_rows(
+        x: wp.array(dtype=wp.vec2),
+        v_star: wp.array(dtype=wp.vec2),
+        v_old: wp.array(dtype=wp.vec2),
+        x_old: wp.array(dtype=wp.vec2),
+        theta: wp.array(dtype=float),
+        rho: wp.array(dtype=float),
+        tag: wp.array(dtype=wp.int32),
+        n_wall: wp.array(dtype=wp.vec2),
+        corner: wp.array(dtype=wp.int32),
+        v_wall: wp.array(dtype=wp.vec2),
+        surface: wp.array(dtype=wp.int32),
+        p_dirichlet: wp.array(dtype=wp.float64),
+        start: wp.array(dtype=wp.int32),
+        nbr: wp.array(dtype=wp.int32),
+        indptr: wp.array(dtype=wp.int32),
+        prm: SphParams,
+        dt: wp.array(dtype=float),
+        alpha: float,
+        keep: float,
+        indices: wp.array(dtype=wp.int32),
+        data: wp.array(dtype=wp.float64),
+        b: wp.array(dtype=wp.float64),
+    ):
+        """alpha is this step's density-invariance coefficient, keep the share of u^n left out of the source (measured at
+        x_old, the step's r^n)."""
+        i = wp.tid()
+        xi = x[i]
+        ui = v_star[i]
+        u0i = v_old[i]
+        rho_i = rho[i]
+        vol_i = wp.float64(1.0 / theta[i])
+        h = dt[0]
+        row = indptr[i]
+        indices[row] = i
+        k_out = row + 1
+        diag = wp.float64(0.0)
+        known = wp.float64(0.0)  # sum_j w_ij p_j over the neighbours whose pressure is given (free-surface ones)
+        div_i = float(0.0)
+        lap_wall = float(0.0)
+        dirichlet = False
+        if wp.static(free_surface):
+            dirichlet = surface[i] != 0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            r = pair_vector(xi, x[j], prm)
+            rr = wp.length(r)
+            gw = wp.vec2(0.0, 0.0)
+            if rr > 0.0:
+                gw = grad_w_quintic(r, rr, prm.h)
+            f = wp.dot(r, gw) / (rr * rr + prm.eta2)
+            if tag[j] == TAG_FLUID:
+                vol_j = 1.0 / theta[j]
+                if keep > 0.0:
+                    # u^n's share at its own positions r^n, where its divergence is the old constraint error; the change
+                    # from r^n to r* (the flow's own pressure source) stays in the source whole
+                    r0 = pair_vector(x_old[i], x_old[j], prm)
+                    rr0 = wp.length(r0)
+                    gw0 = wp.vec2(0.0, 0.0)
+                    if rr0 > 0.0:
+                        gw0 = grad_w_quintic(r0, rr0, prm.h)
+                    div_i += vol_j * (wp.dot(v_star[j] - ui, gw) - keep * wp.dot(v_old[j] - u0i, gw0))
+                else:
+                    div_i += vol_j * wp.dot(v_star[j] - ui, gw)
+                w = -(vol_i * wp.float64(vol_j)) * wp.float64(4.0 / (rho_i + rho[j])) * wp.float64(f)
+                given = False
+                if wp.static(free_surface):
+                    given = surface[j] != 0
+                if given:
+                    known += w * p_dirichlet[j]
+                elif not dirichlet:
+                    indices[k_out] = j
+                    data[k_out] = -w
+                    k_out += 1
+                diag += w
             else:
-                div_i += vol_j * wp.dot(v_star[j] - ui, gw)
-            w = -(vol_i * wp.float64(vol_j)) * wp.float64(4.0 / (rho_i + rho[j])) * wp.float64(f)
-            indices[k_out] = j
-            data[k_out] = -w
-            diag += w
-            k_out += 1
-        else:
-            jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, u0i, keep, v_wall[j], prm.gravity, h)  # p_B - p_a
-            lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
-    data[row] = diag
-    # the density-invariance term (Asai et al. 2012): rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
-    error = (1.0 - theta[i] * prm.wall_volume) / (h * h)
-    b[i] = -vol_i * wp.float64(div_i / h - lap_wall + alpha * error)
+                jump = wall_pressure_jump(r, n_wall[j], corner[j], rho_i, ui, u0i, keep, v_wall[j], prm.gravity, h)  # p_B - p_a
+                lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
+        # the density-invariance term (Asai et al. 2012): rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
+        error = (1.0 - theta[i] * prm.wall_volume) / (h * h)
+        rhs = -vol_i * wp.float64(div_i / h - lap_wall + alpha * error)
+        if wp.static(free_surface):
+            rhs += known
+            if dirichlet:
+                if diag <= wp.float64(0.0):
+                    diag = wp.float64(1.0)  # an isolated particle: any positive scale
+                rhs = diag * p_dirichlet[i]
+        data[row] = diag
+        b[i] = rhs
+
+    return fill_ppe_rows
 
 
 class PPEAssembler:
-    """Owns the CSR buffers (grown as needed, reused between steps)."""
+    """Owns the CSR buffers (grown as needed, reused between steps) and the assembly kernels of its scene."""
 
-    def __init__(self, fluid_count: int, device):
+    def __init__(self, fluid_count: int, device, free_surface: bool = False):
         self.n = fluid_count
         self.device = device
+        self.count_kernel = count_rows_kernel(free_surface)
+        self.fill_kernel = fill_rows_kernel(free_surface)
         self.counts = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
         self.indptr = wp.zeros(fluid_count + 1, dtype=wp.int32, device=device)
         self.indices = wp.zeros(1, dtype=wp.int32, device=device)
@@ -151,11 +195,12 @@ class PPEAssembler:
         self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
 
-    def assemble(self, state, theta, v_star, x_old, nl, prm, dt, alpha: float, keep: float) -> PPESystem:
-        """A and b at the current state; alpha and keep as in fill_ppe_rows (Simulation.ppe_shares); state.v is u^n."""
+    def assemble(self, state, theta, v_star, x_old, surface, p_dirichlet, nl, prm, dt, alpha: float, keep: float) -> PPESystem:
+        """A and b at the current state; alpha and keep as in fill_ppe_rows (Scheme.ppe_shares); state.v is u^n; surface and
+        p_dirichlet: the free-surface flags and their pressures (read only with a free surface)."""
         s, n = state, self.n
         self.meta.zero_()
-        wp.launch(count_ppe_rows, dim=n, inputs=[s.tag, nl.start, nl.nbr, self.counts, self.meta], device=self.device)
+        wp.launch(self.count_kernel, dim=n, inputs=[s.tag, surface, nl.start, nl.nbr, self.counts, self.meta], device=self.device)
         wp.utils.array_scan(self.counts, self.indptr, inclusive=False)
         wp.launch(copy_nnz, dim=1, inputs=[self.indptr, n, self.meta], device=self.device)
         nnz, max_row = (int(v) for v in self.meta.numpy())
@@ -163,8 +208,8 @@ class PPEAssembler:
             cap = int(nnz * 1.25) + 16
             self.indices = wp.zeros(cap, dtype=wp.int32, device=self.device)
             self.data = wp.zeros(cap, dtype=wp.float64, device=self.device)
-        wp.launch(fill_ppe_rows, dim=n,
-                  inputs=[s.x, v_star, s.v, x_old, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, nl.start, nl.nbr,
-                          self.indptr, prm, dt, float(alpha), float(keep)],
+        wp.launch(self.fill_kernel, dim=n,
+                  inputs=[s.x, v_star, s.v, x_old, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, surface, p_dirichlet,
+                          nl.start, nl.nbr, self.indptr, prm, dt, float(alpha), float(keep)],
                   outputs=[self.indices, self.data, self.b], device=self.device)
         return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)

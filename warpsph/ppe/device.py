@@ -368,9 +368,10 @@ class DeviceAMG:
 class DevicePressureSolver:
     """The PPE solved on the matrix's device (used for CUDA runs): AMG-PCG, hierarchy reuse, optionally one graph."""
 
-    def __init__(self, n: int, device, tol: float, maxiter: int, graph: bool = True):
+    def __init__(self, n: int, device, tol: float, maxiter: int, graph: bool = True, singular: bool = True):
         self.device = device
         self.n = n
+        self.singular = singular  # the constants are A's null space (no free surface): b's and z's constant parts removed
         self.tol = tol
         self.maxiter = maxiter
         self.use_graph = graph
@@ -429,10 +430,11 @@ class DevicePressureSolver:
         wp.launch_tiled(sum_blocks, dim=[1], inputs=[self.partial], outputs=[out], block_dim=DOT_BLOCK, device=self.device)
 
     def _precondition(self):
-        """z = M r with its constant part removed; rz_new = r . z."""
+        """z = M r (with its constant part removed where A is singular); rz_new = r . z."""
         self.amg.vcycle(self.r, self.z)
-        self._dot(self.z, self.ones, self.sum)
-        wp.launch(subtract_scaled, dim=self.n, inputs=[self.z, self.sum, wp.float64(1.0 / self.n)], device=self.device)
+        if self.singular:
+            self._dot(self.z, self.ones, self.sum)
+            wp.launch(subtract_scaled, dim=self.n, inputs=[self.z, self.sum, wp.float64(1.0 / self.n)], device=self.device)
         self._dot(self.r, self.z, self.rz_new)
 
     def _iteration(self):
@@ -466,16 +468,21 @@ class DevicePressureSolver:
         wp.launch(pack_stats, dim=1, inputs=[self.it, self.rr, self.bb, self.broke], outputs=[self.stats], device=dev)
 
     def _gauge(self, theta, p_out):
-        """Shift p to zero volume-weighted mean and write the float32 pressure (host.py's gauge)."""
-        wp.launch(volumes_f64, dim=self.n, inputs=[theta], outputs=[self.vol], device=self.device)
-        self._dot(self.vol, self.p, self.sum)
-        self._dot(self.vol, self.ones, self.den)
+        """Shift p to zero volume-weighted mean where A is singular (host.py's gauge), and write the float32 pressure."""
+        if self.singular:
+            wp.launch(volumes_f64, dim=self.n, inputs=[theta], outputs=[self.vol], device=self.device)
+            self._dot(self.vol, self.p, self.sum)
+            self._dot(self.vol, self.ones, self.den)
+        else:
+            self.sum.zero_()
+            self.den.fill_(1.0)
         wp.launch(gauge_to_f32, dim=self.n, inputs=[self.p, self.sum, self.den], outputs=[p_out], device=self.device)
 
     def _whole_solve(self, system, theta, p_out):
         n, b = self.n, system.b
-        self._dot(b, self.ones, self.sum)  # project b onto the range of the singular operator
-        wp.launch(subtract_scaled, dim=n, inputs=[b, self.sum, wp.float64(1.0 / n)], device=self.device)
+        if self.singular:  # project b onto the range of the singular operator
+            self._dot(b, self.ones, self.sum)
+            wp.launch(subtract_scaled, dim=n, inputs=[b, self.sum, wp.float64(1.0 / n)], device=self.device)
         wp.launch(ell_from_csr, dim=n, inputs=[system.indptr, system.indices, system.data, self.fine.width, n],
                   outputs=[self.fine.cols, self.fine.vals], device=self.device)
         self.amg.fine_diagonal()
@@ -542,7 +549,7 @@ class DevicePressureSolver:
             # last resort for this step: pyamg's Gauss-Seidel V-cycle on the host (reported as a rebuild)
             log.warning("PPE: device AMG-CG did not reach %.1e (residual %.3g); solving this step on the host", self.tol, res)
             A_host, b_host = csr_from_system(system)
-            host = HostPressureSolver(self.n, self.tol, 200, kind="amg")
+            host = HostPressureSolver(self.n, self.tol, 200, kind="amg", singular=self.singular)
             x0 = self.p.numpy()
             host.set_warm_start(x0 if np.all(np.isfinite(x0)) else np.zeros(self.n))
             p_host, rep = host.solve_csr(sp.csr_matrix(A_host, copy=True), b_host.copy(), np.ones(self.n))

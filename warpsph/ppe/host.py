@@ -9,8 +9,9 @@ iterations per step and 8.0 s, recomputing the Galerkin operators every step 10.
 hierarchy every step 6.2 iterations and 9.4 s. The solve warm-starts from the previous pressure. A solve that does not
 reach its tolerance is reported (``converged = False``) and the run stops on it.
 
-Null space: A is singular with the constants as null space (closed or periodic boxes). b is projected onto the range
-(its mean removed) before the solve, and the solution is shifted so that its volume-weighted mean is zero.
+Null space: in a closed or periodic box A is singular with the constants as null space: b is projected onto the range
+(its mean removed) before the solve, and the solution is shifted so that its volume-weighted mean is zero. With a free
+surface (Dirichlet rows) A is non-singular and neither is done.
 """
 
 from __future__ import annotations
@@ -52,10 +53,11 @@ def raise_if_split(A: sp.csr_matrix, detail: str) -> None:
 class HostPressureSolver:
     """AMG- or LU-preconditioned CG with scipy, hierarchy reuse and a warm start (``p``, float64)."""
 
-    def __init__(self, n: int, tol: float, maxiter: int, kind: str | None = None):
+    def __init__(self, n: int, tol: float, maxiter: int, kind: str | None = None, singular: bool = True):
         self.tol = tol
         self.maxiter = maxiter
         self.kind = kind or ("lu" if n < LU_THRESHOLD else "amg")  # "lu" or "amg"
+        self.singular = singular  # the constants are A's null space (no free surface): b's mean removed, p gauged
         self.p = np.zeros(n)
         self.ml = None
         self.fresh_iterations = None
@@ -76,9 +78,10 @@ class HostPressureSolver:
     # -- hierarchy -------------------------------------------------------------------------------
     def _build(self, A: sp.csr_matrix) -> None:
         if self.kind == "lu":
-            # exact factorisation of A + e0 e0^T (SPD: the constant null vector is pinned at row 0)
+            # exact factorisation of A (+ e0 e0^T where the constants are its null space: pinned at row 0, SPD)
             Areg = A.tocsc(copy=True)
-            Areg[0, 0] += A[0, 0]
+            if self.singular:
+                Areg[0, 0] += A[0, 0]
             try:
                 lu = sla.splu(Areg, permc_spec="COLAMD")
             except RuntimeError as e:  # SuperLU: "Factor is exactly singular"
@@ -112,9 +115,11 @@ class HostPressureSolver:
         return rep
 
     def solve_csr(self, A: sp.csr_matrix, b: np.ndarray, vol: np.ndarray) -> tuple[np.ndarray, SolveReport]:
-        """p with A p = b - mean(b) and zero volume-weighted mean, from the warm start (kept for the next solve)."""
+        """p with A p = b (b - mean(b), and p of zero volume-weighted mean, where A is singular), from the warm start (kept
+        for the next solve)."""
         t0 = time.perf_counter()
-        b = b - b.mean()
+        if self.singular:
+            b = b - b.mean()
         rebuilt = needs_rebuild(self.ml is not None, self.steps_since_build, self.fresh_iterations, self.last_iterations)
         if rebuilt:
             self._build(A)
@@ -138,7 +143,8 @@ class HostPressureSolver:
         if not ok:
             raise_if_split(A, f"CG residual {res:.3g}")
         t2 = time.perf_counter()
-        p = p - np.dot(vol, p) / vol.sum()
+        if self.singular:
+            p = p - np.dot(vol, p) / vol.sum()
         self.p = p
         self.steps_since_build += 1
         self.last_iterations = iterations

@@ -12,6 +12,9 @@ vanishes on an evenly spaced band, grows only where particles cluster or leave a
 a small fraction of dx per step. Keeping only its part tangential to a fluid-fluid interface (Lind et al. 2012's
 free-surface rule) opened voids along Hysing's 1:10 interface, so the whole shift is kept.
 
+On a free surface only the shift's part along the surface is kept (Lind et al. 2012): its sum points out of the fluid
+there, where a particle has no neighbours, and would move it into the empty space.
+
 Shifting runs at r^{n+1} with the neighbour list built at r* of the same step: positions move by dt (u^{n+1} - u^n) / 2
 between the two, far less than the support.
 """
@@ -26,49 +29,61 @@ from .projection import wrap_periodic
 from .state import TAG_FLUID, SphParams
 
 
-@wp.kernel
-def compute_shift(
-    x: wp.array(dtype=wp.vec2),
-    v: wp.array(dtype=wp.vec2),
-    theta: wp.array(dtype=float),
-    tag: wp.array(dtype=wp.int32),
-    start: wp.array(dtype=wp.int32),
-    nbr: wp.array(dtype=wp.int32),
-    prm: SphParams,
-    coef_alpha: float,
-    dr: wp.array(dtype=wp.vec2),
-    dv: wp.array(dtype=wp.vec2),
-):
-    """dr_i = C alpha R_i (coef_alpha = C U_max dt) and the velocity's Taylor correction dv_i = (grad u)_i dr_i."""
-    i = wp.tid()
-    xi = x[i]
-    rsum = float(0.0)
-    cnt = int(0)
-    for k in range(start[i], start[i + 1]):
-        dist = wp.length(pair_vector(xi, x[nbr[k]], prm))
-        if dist > 0.0 and dist < prm.radius:
-            rsum += dist
-            cnt += 1
-    d = wp.vec2(0.0, 0.0)
-    gux = wp.vec2(0.0, 0.0)
-    guy = wp.vec2(0.0, 0.0)
-    if cnt > 0:
-        rbar = rsum / float(cnt)
-        R = wp.vec2(0.0, 0.0)
+def shift_kernel(free_surface: bool):
+    """The shift's kernel, specialised once: with a free surface a surface particle keeps only the part along it."""
+
+    @wp.kernel(module="unique")
+    def compute_shift(
+        x: wp.array(dtype=wp.vec2),
+        v: wp.array(dtype=wp.vec2),
+        theta: wp.array(dtype=float),
+        tag: wp.array(dtype=wp.int32),
+        surface: wp.array(dtype=wp.int32),
+        inward: wp.array(dtype=wp.vec2),
+        start: wp.array(dtype=wp.int32),
+        nbr: wp.array(dtype=wp.int32),
+        prm: SphParams,
+        coef_alpha: float,
+        dr: wp.array(dtype=wp.vec2),
+        dv: wp.array(dtype=wp.vec2),
+    ):
+        """dr_i = C alpha R_i (coef_alpha = C U_max dt) and the velocity's Taylor correction dv_i = (grad u)_i dr_i."""
+        i = wp.tid()
+        xi = x[i]
+        rsum = float(0.0)
+        cnt = int(0)
         for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            r = pair_vector(xi, x[j], prm)
-            rr = wp.length(r)
-            if rr > 0.0 and rr < prm.radius:
-                R += (rbar * rbar / (rr * rr * rr)) * r
-                if tag[j] == TAG_FLUID:
-                    gw = grad_w_quintic(r, rr, prm.h)
-                    du = v[j] - v[i]
-                    gux += (du[0] / theta[j]) * gw
-                    guy += (du[1] / theta[j]) * gw
-        d = coef_alpha * R
-    dr[i] = d
-    dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
+            dist = wp.length(pair_vector(xi, x[nbr[k]], prm))
+            if dist > 0.0 and dist < prm.radius:
+                rsum += dist
+                cnt += 1
+        d = wp.vec2(0.0, 0.0)
+        gux = wp.vec2(0.0, 0.0)
+        guy = wp.vec2(0.0, 0.0)
+        if cnt > 0:
+            rbar = rsum / float(cnt)
+            R = wp.vec2(0.0, 0.0)
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
+                r = pair_vector(xi, x[j], prm)
+                rr = wp.length(r)
+                if rr > 0.0 and rr < prm.radius:
+                    R += (rbar * rbar / (rr * rr * rr)) * r
+                    if tag[j] == TAG_FLUID:
+                        gw = grad_w_quintic(r, rr, prm.h)
+                        du = v[j] - v[i]
+                        gux += (du[0] / theta[j]) * gw
+                        guy += (du[1] / theta[j]) * gw
+            d = coef_alpha * R
+        if wp.static(free_surface):
+            g = inward[i]
+            if surface[i] != 0 and wp.dot(g, g) > 0.0:
+                n = wp.normalize(g)
+                d = d - wp.dot(d, n) * n
+        dr[i] = d
+        dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
+
+    return compute_shift
 
 
 @wp.kernel
@@ -80,19 +95,21 @@ def apply_shift(dr: wp.array(dtype=wp.vec2), dv: wp.array(dtype=wp.vec2), prm: S
 
 
 class Shifting:
-    """The shifting stage: its two buffers and C."""
+    """The shifting stage: its two buffers, C and its kernel."""
 
-    def __init__(self, coefficient: float, fluid_count: int, device):
+    def __init__(self, coefficient: float, fluid_count: int, device, free_surface: bool = False):
         self.coefficient = coefficient
+        self.kernel = shift_kernel(free_surface)
         self.fluid_count = fluid_count
         self.device = device
         self.dr = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
         self.dv = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
 
-    def apply(self, state, theta, nl, prm, u_max: float, dt: float) -> None:
-        """Shift the fluid particles of state (positions and velocities) in place."""
+    def apply(self, state, theta, surface, inward, nl, prm, u_max: float, dt: float) -> None:
+        """Shift the fluid particles of state (positions and velocities) in place; surface and inward: the free surface's
+        flags and normals (read only with a free surface)."""
         s = state
-        wp.launch(compute_shift, dim=self.fluid_count, inputs=[s.x, s.v, theta, s.tag, nl.start, nl.nbr, prm,
-                                                               self.coefficient * u_max * dt],
+        wp.launch(self.kernel, dim=self.fluid_count, inputs=[s.x, s.v, theta, s.tag, surface, inward, nl.start, nl.nbr, prm,
+                                                             self.coefficient * u_max * dt],
                   outputs=[self.dr, self.dv], device=self.device)
         wp.launch(apply_shift, dim=self.fluid_count, inputs=[self.dr, self.dv, prm], outputs=[s.x, s.v], device=self.device)

@@ -42,6 +42,7 @@ class SphParams:
     wall_volume: float  # volume of a wall particle, dx^2 [m^2]
     beta_max: float  # cap on the Morris ghost-velocity factor 1 + d_B / d_A (walls.BETA_MAX)
     fluid_count: int  # number of fluid particles (they come first)
+    gravity_split: wp.vec2  # the gravity the hydrostatic split took off the particles, g_w (0 without the split) [m/s^2]
 
 
 @dataclass

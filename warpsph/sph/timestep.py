@@ -30,11 +30,11 @@ def reset_stats(stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32)):
 @wp.kernel
 def reduce_speed_and_check(
     x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), p: wp.array(dtype=float), theta: wp.array(dtype=float),
-    r2_closest: wp.array(dtype=float), prm: SphParams,
+    r2_closest: wp.array(dtype=float), surface: wp.array(dtype=wp.int32), prm: SphParams,
     stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32), where: wp.array(dtype=wp.int32),
 ):
-    """stats = (max |v|^2, min Theta, min closest-pair distance^2) over fluid particles; flag non-finite fields and particles
-    outside the fluid box."""
+    """stats = (max |v|^2, min Theta away from a free surface, min closest-pair distance^2) over fluid particles; flag
+    non-finite fields and particles outside the fluid box."""
     i = wp.tid()
     vi = v[i]
     xi = x[i]
@@ -44,7 +44,8 @@ def reduce_speed_and_check(
         bad = BAD_NONFINITE
     else:
         wp.atomic_max(stats, 0, v2)
-        wp.atomic_min(stats, 1, theta[i])
+        if surface[i] == 0:  # a free-surface particle's support is truncated, not a void
+            wp.atomic_min(stats, 1, theta[i])
         wp.atomic_min(stats, 2, r2_closest[i])
         tol = 0.5 * prm.dx  # a particle this deep in a wall layer has gone through it
         if prm.periodic_x == 0 and (xi[0] < prm.lower[0] - tol or xi[0] > prm.upper[0] + tol):
@@ -80,9 +81,9 @@ class StepCheck:
         self.flag = self.flagwhere[0:1]
         self.where = self.flagwhere[1:2]
 
-    def read(self, state, prm: SphParams, theta, r2_closest) -> StepState:
+    def read(self, state, prm: SphParams, theta, r2_closest, surface) -> StepState:
         wp.launch(reset_stats, dim=1, inputs=[], outputs=[self.stats, self.flag], device=self.device)
-        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, prm],
+        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, surface, prm],
                   outputs=[self.stats, self.flag, self.where], device=self.device)
         st = self.stats.numpy()
         fw = self.flagwhere.numpy()
