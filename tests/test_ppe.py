@@ -34,7 +34,7 @@ def _disorder(sim, rng, amplitude=0.2):
 def assemble_ppe(sim, alpha: float = 0.0, keep: float = 0.0):
     """The scheme's PPE at its current state as host copies (A, b), its system kept in sim.last_system for solve_ppe."""
     s = sim.scheme
-    sim.last_system = s.assembler.assemble(s.state, s.theta, s.v_star, s.x_old, s.neighbors, s.params, s.dt, alpha, keep)
+    sim.last_system = s.assembler.assemble(s.state, s.theta, s.v_star, s.x_old, s.surface, s.near, s.p_dirichlet, s.neighbors, s.params, s.dt, alpha, keep)
     A, b = csr_from_system(sim.last_system)
     return sp.csr_matrix(A, copy=True), b.copy()
 

@@ -25,6 +25,9 @@ VOID_STOP = 0.4  # ... and below which it stops: the void has opened
 # failing at 6.4e-4 (Hysing TC1's bubble at rest with both viscosities / 100: voids) and 1.8e-4 (a periodic shear layer:
 # the kinetic energy doubled in 2 s); passing at 0.02 (the oscillating drop), 0.064 (TC1), 0.23 (TC2).
 OHNESORGE_WARN = 3e-3
+# the share of the fluid particles on a free surface above which a run stops: most of its pressure is then imposed, the
+# fluid films and drops under two supports thick (a dam break at L/dx = 25: 15 % at the impact on the far wall)
+SURFACE_SHARE_STOP = 0.5
 COMPRESSIVE_SHARE_WARN = 0.5  # rms div u / rms |grad u| (metrics.compressive) above which, with the next, a run warns
 COMPRESSIVE_STRAIN_WARN = 1e-3  # rms div u times the step: the volume change per step that the compression must exceed
 # a phase's volume sum m / rho (rho = m Theta at the particles, seed Eq. 26) this far from its rest volume sum m / rho0:
@@ -76,6 +79,10 @@ class RunHealth:
             raise SimulationError(f"step {sim.steps}, t = {sim.t:.6g} s: the PPE did not reach solver.ppe_tol = "
                                   f"{self.case.solver.ppe_tol:g} in {report.ppe_iterations} iterations (residual "
                                   f"{report.ppe_residual:.3g})")
+        if st.surface_share > SURFACE_SHARE_STOP:
+            raise SimulationError(f"step {sim.steps}, t = {sim.t:.6g} s: {st.surface_share:.0%} of the fluid's particles are on "
+                                  "a free surface: the fluid has broken up into films and drops thinner than the kernel's "
+                                  "support, whose pressure is imposed rather than solved; refine dx")
         self.check_order(sim, st.closest_pair)  # every step: a collision that heals before the next output is still seen
         self.check_voids(sim, st.density_min)
 
@@ -102,7 +109,7 @@ class RunHealth:
             return
         s = sim.scheme
         q_all = s.theta.numpy()[: s.state.fluid_count] * s.params.wall_volume
-        q_all[s.surface.numpy() != 0] = np.inf  # a free surface's support is truncated, not a void
+        q_all[s.near.numpy() != 0] = np.inf  # a support that reaches a free surface is truncated, not a void
         i = int(np.argmin(q_all))
         q = float(q_all[i])
         if quiet(q):
@@ -142,11 +149,11 @@ class RunHealth:
 
     def phase_volume_change(self, sim) -> list[float]:
         """Per phase, sum m / rho over its particles (rho = m Theta where they are now) over sum m / rho0, minus 1, away
-        from a free surface (where the support is truncated). Reads rho as the last density update left it: call after an
+        from a free surface (particles whose support reaches it: truncated). Reads rho as the last density update left it: call after an
         output or a refresh."""
         s = sim.scheme
         nf = s.state.fluid_count
-        inside = s.surface.numpy() == 0
+        inside = s.near.numpy() == 0
         n_ph = len(self.case.phases)
         rest = self.rest_volume
         if not inside.all():

@@ -167,7 +167,7 @@ def disorder(sim, f) -> dict[str, float]:
 
 def compressive(sim, f=None) -> dict[str, float]:
     """How much of the velocity gradient is compression: rms(div u) / rms(|grad u|) over the fluid particles at least the
-    kernel's support from every wall (``div_share``; 0 for a divergence-free field, 1 for a compression along one direction
+    kernel's support from every wall and free surface (``div_share``; 0 for a divergence-free field, 1 for a compression along one direction
     such as u = u(y) e_y, up to sqrt 2 for a uniform one), and rms(div u) times the step the time-step bounds allow now, the
     volume change per step it makes (``div_strain``). Both are NaN when no fluid particle lies that far from the walls.
 
@@ -190,6 +190,7 @@ def compressive(sim, f=None) -> dict[str, float]:
     for k in range(2):
         if not d.periodic[k]:
             keep &= (x[:, k] > d.lower[k] + reach) & (x[:, k] < d.upper[k] - reach)
+    keep &= sch.near.numpy() == 0  # and from a free surface, which truncates the support as a wall would
     g = grad.numpy()[keep].astype(np.float64)
     dv, g2 = g[:, 0, 0] + g[:, 1, 1], (g ** 2).sum(axis=(1, 2))
     if not len(dv):
@@ -271,11 +272,13 @@ def free_surface(sim, f) -> dict[str, float]:
 
 
 def front(sim, f) -> dict[str, float]:
-    """A dam break's surge front: the largest x of the fluid particles within 2 dx of the floor [m] (front_x)."""
-    fl = f["tag"] == 0
-    x = f["x"][fl]
+    """A dam break's surge front: how far the densest phase reaches along the floor, the largest x + dx / 2 of its
+    particles within 2 dx of the floor (front_x [m]: the column's width at the start)."""
+    heavy = int(np.argmax([ph.rho0 for ph in sim.case.phases]))
+    sel = (f["tag"] == 0) & (f["phase"] == heavy)
+    x = f["x"][sel]
     low = x[:, 1] < sim.case.domain.lower[1] + 2.0 * sim.case.dx
-    return {"front_x": float(x[low, 0].max()) if low.any() else float("nan")}
+    return {"front_x": float(x[low, 0].max() + 0.5 * sim.case.dx) if low.any() else float("nan")}
 
 
 REGISTRY = {

@@ -116,14 +116,14 @@ class Scheme:
         self.velocity_gradient = self._velocity_gradient if jump else _no_stage
         # a free surface: its particles' flags (0 everywhere in a closed box, where the checks read them too)
         self.surface = wp.zeros(nf, dtype=wp.int32, device=device)
-        self.free = FreeSurface(nf, case.sigma, gravity_across_walls(case), hydrostatic_split(case), self.surface,
-                                 device) if free_surface(case) else None
+        self.near = wp.zeros(nf, dtype=wp.int32, device=device)  # 1 where the support reaches the free surface
+        self.free = FreeSurface(nf, gravity_across_walls(case), hydrostatic_split(case), self.surface,
+                                 self.near, device) if free_surface(case) else None
         self.detect_surface = self._detect_surface if self.free is not None else _no_stage
         self.p_dirichlet = self.free.p_dirichlet if self.free is not None else wp.zeros(1, dtype=wp.float64, device=device)
         self.inward = self.free.inward if self.free is not None else wp.zeros(1, dtype=wp.vec2, device=device)
         self.colour = Colour(self.state.phase.numpy(), nf, rho0, device) if len(case.phases) >= 2 else None
-        two_phase_csf = case.sigma > 0 and self.free is None
-        self.csf = SurfaceTension(case.sigma, rho0, csf_balanced(case), self.colour) if two_phase_csf else None
+        self.csf = SurfaceTension(case.sigma, rho0, csf_balanced(case), self.colour) if case.sigma > 0 else None
         self.surface_tension = self._surface_tension if self.csf is not None else _no_stage
         self.shifting = (Shifting(case.shifting.coefficient, nf, device, self.free is not None) if case.shifting.enabled
                          else None)
@@ -160,8 +160,8 @@ class Scheme:
             self.predict_velocities()  # 5
         alpha, keep = self.ppe_shares(gamma)
         with tm("ppe_assemble"):
-            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.surface, self.p_dirichlet,
-                                             self.neighbors, self.params, self.dt, alpha, keep)  # 6
+            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.surface, self.near,
+                                             self.p_dirichlet, self.neighbors, self.params, self.dt, alpha, keep)  # 6
         with tm("ppe_solve"):
             rep = self.pressure.solve(system, self.theta, self.state.p)  # 7
         with tm("correct"):

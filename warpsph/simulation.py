@@ -150,7 +150,7 @@ class Simulation:
             self.t = t_target if abs(t_target - (self.t + dt)) < 1e-12 * max(1.0, t_target) else self.t + dt
             self.last_report = rep
             s = self.scheme
-            self.last_check = self.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface)
+            self.last_check = self.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface, s.near)
             self.u_max = self.last_check.u_max
             for callback in self.on_step + ([on_step] if on_step is not None else []):
                 callback(self, rep)

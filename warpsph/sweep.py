@@ -35,8 +35,8 @@ import numpy as np
 from .case.load import case_from_dict, load_case, parse_override
 from .errors import CaseError, SweepError
 from .output.read import read_metrics, read_resolved
-from .reference.scenes import scene_reference
-from .reference.scores import decay_scores, drop_parameters, drop_scores, hysing_scores
+from .reference.scenes import dam_break_width, scene_reference, standing_wave_mode
+from .reference.scores import dam_break_scores, decay_scores, drop_parameters, drop_scores, hysing_scores, wave_scores
 from .reference.tables import layzer_tip
 
 log = logging.getLogger("warpsph")
@@ -163,6 +163,14 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
             if m["t"][-1] >= tt - 1e-9:
                 out[f"y_tip_err_t{tt:g}"] = float(np.interp(tt, m["t"], m["y_tip"]) - np.interp(tt, ref["t"], ref["y_tip"]))
         out["y_tip_end"] = float(m["y_tip"][-1])
+    if "front_x" in m and scene == "dam_break":
+        out.update(dam_break_scores(m["t"], m["front_x"], dam_break_width(res), -float(res["gravity"][1])))
+    if "surface_left" in m and scene == "standing_wave" and len(m["t"]) > 5:
+        k, depth = standing_wave_mode(res)
+        ph = res["phase"][0]
+        nu = ph["mu"] / ph["rho0"] if ph.get("mu") is not None else float(res.get("nu") or 0.0)
+        scores = wave_scores(m["t"], m["surface_left"], m["surface_right"], -float(res["gravity"][1]), k, depth, nu)
+        out.update({key: scores[key] for key in ("err_omega", "err_gamma", "omega_fit", "gamma_fit")})
     if "pressure_jump" in m:  # a drop at rest: the jump and the spurious currents over the second half of the run
         late = m["t"] >= 0.5 * m["t"][-1]
         out["err_jump"] = float(np.mean(m["pressure_jump"][late]) / np.mean(m["laplace_jump"][late]) - 1.0)

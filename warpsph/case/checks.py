@@ -12,16 +12,18 @@ import typing
 
 from ..errors import CaseError
 from .expression import Expression
-from .schema import FILL_SHAPES, METRICS, PPE_BACKENDS, WALL_SIDES, WALL_TYPES, Case, Fill
+from .schema import FILL_SHAPES, METRICS, PPE_BACKENDS, WALL_SIDES, WALL_TYPES, Case, Fill, free_surface
 
 # Forward-Euler stability of the viscous update u* = u + dt nu L u (Eqs. 12-13) needs dt nu lambda_max <= 2, lambda_max the
 # largest eigenvalue of Morris' Laplacian: on a square lattice lambda_max h^2 = 3.84-3.87 for h = 0.9 ... 2 dx
 # (tests/test_kernels.py recomputes it), i.e. nu dt / h^2 <= 0.517.
 VISC_STABLE = 0.5
 MAX_SITES = 5e7  # lattice sites a case may ask for: a mistyped dx is refused before any array is allocated
-# solver.density_relaxation by default: this alpha where the scene has a surface tension, 0 (the seed's divergence-only
-# PPE) elsewhere. With the CSF a closed box's fluid acquires a net volume flux that the term slows (docs/limits.md).
-DENSITY_RELAX_CSF = 0.01
+# solver.density_relaxation by default: this alpha where the scene has a surface tension or a free surface, 0 (the seed's
+# divergence-only PPE) elsewhere. With the CSF a closed box's fluid acquires a net volume flux that the term slows
+# (docs/limits.md); in a dam break at L/dx = 25 the water's volume away from the surface grew 6.3 % by the impact without
+# it, under 3 % with it, and the front moved by 0.5 % at most.
+DENSITY_RELAX_DEFAULT = 0.01
 
 
 def _fail(path: str, reason: str) -> typing.NoReturn:
@@ -209,12 +211,13 @@ def check_surface_tension(case: Case) -> None:
     if case.surface_tension is None:
         return
     _non_negative("surface_tension.sigma", case.surface_tension.sigma)
-    empty = not any(ph.fill.remaining for ph in case.phases)  # a free surface
-    if case.sigma > 0 and len(case.phases) < 2 and not empty:
-        _fail("surface_tension", "needs an interface: two phases, or one with a free surface (no phase filling \"remaining\")")
-    if case.sigma > 0 and empty and len(case.phases) > 1:
-        _fail("surface_tension", "with a free surface, one phase (its surface against the empty space); several phases under "
-                                 "empty space carry no surface tension")
+    if case.sigma > 0 and free_surface(case):
+        # the curvature of a free surface's one row of particles, by the divergence of its normals or fits along the row,
+        # scattered by more than 1/R on a lattice-built drop, more under refinement
+        _fail("surface_tension", "is not supported on a free surface; model the outer fluid as a phase that fills "
+                                 "\"remaining\"")
+    if case.sigma > 0 and len(case.phases) < 2:
+        _fail("surface_tension", "needs an interface: two phases")
     if case.sigma > 0 and len(case.phases) > 2:
         # the colour function is 1 in the heaviest phase and 0 elsewhere: an interface between two other phases would
         # carry no tension
@@ -249,8 +252,10 @@ def check_metrics(case: Case) -> None:
                              f"V != 0; the walls move at {bottom.velocity[0]:g} and {top.velocity[0]:g} m/s")
     if "velocity_error" in case.metrics and case.exact_velocity is None:
         _fail("metrics", "velocity_error needs the case's exact_velocity (expressions of x, y and t)")
-    if any(m in case.metrics for m in ("bubble", "y_tip", "deformation", "pressure_jump")) and len(case.phases) < 2:
-        _fail("metrics", "bubble, y_tip, deformation and pressure_jump metrics need two phases; they measure the lightest phase")
+    two = ("bubble", "pressure_jump") if free_surface(case) else ("bubble", "y_tip", "deformation", "pressure_jump")
+    if any(m in case.metrics for m in two) and len(case.phases) < 2:
+        _fail("metrics", f"{', '.join(two)} need two phases: they measure the lightest phase against the others"
+                         + ("" if free_surface(case) else " (under a free surface y_tip and deformation measure the one phase)"))
     if case.metrics_phase is not None and case.metrics_phase not in [ph.name for ph in case.phases]:
         _fail("metrics_phase", f"no phase named {case.metrics_phase!r} (phases: {', '.join(ph.name for ph in case.phases)})")
 
@@ -264,6 +269,6 @@ def validate(case: Case) -> Case:
     for check in CHECKS:
         check(case)
     if case.solver.density_relaxation is None:
-        alpha = DENSITY_RELAX_CSF if case.sigma > 0 else 0.0
+        alpha = DENSITY_RELAX_DEFAULT if case.sigma > 0 or free_surface(case) else 0.0
         case = dataclasses.replace(case, solver=dataclasses.replace(case.solver, density_relaxation=alpha))
     return case

@@ -49,6 +49,7 @@ class Scene:
     h: float
     reference: str | None  # scene_reference: "hysing1", "hysing2", "rayleigh_taylor" or None
     periodic: tuple[bool, bool] = (False, False)
+    free_surface: bool = False  # no phase fills "remaining": the rest of the box is empty
 
     @staticmethod
     def from_resolved(resolved: dict) -> "Scene":
@@ -59,7 +60,8 @@ class Scene:
         return Scene(str(resolved.get("name", "case")), [str(ph.get("name", "fluid")) for ph in phases],
                      [float(ph.get("rho0", 1.0)) for ph in phases], tuple(dom.get("lower", (0.0, 0.0))),
                      tuple(dom.get("upper", (1.0, 1.0))), dx, h, scene_reference(resolved),
-                     tuple(bool(p) for p in dom.get("periodic", (False, False))))
+                     tuple(bool(p) for p in dom.get("periodic", (False, False))),
+                     not any(ph.get("fill", "remaining") == "remaining" for ph in phases))
 
     def with_images(self, x: np.ndarray, *values: np.ndarray, reach: float) -> tuple[np.ndarray, ...]:
         """The points x (and their values) with the periodic images of those within reach of a periodic side, so that a

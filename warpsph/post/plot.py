@@ -23,15 +23,16 @@ from ..case.expression import Expression
 from ..errors import PlotError
 from ..output.read import read_metrics, read_resolved
 from ..reference.analytic import couette_antisymmetric
-from ..reference.scenes import scene_reference
-from ..reference.tables import hysing_series, hysing_shape, layzer_tip
+from ..reference.scenes import dam_break_width, scene_reference
+from ..reference.tables import dam_break_front, hysing_series, hysing_shape, layzer_tip
 from .frames import Scene, last_frame, read_frame, run_frames
 from .render import Layout, draw_frame, interface_contours, phase_colours, pyplot, save_figure
 
 # sweep.csv's error columns, as the charts name them
 ERROR_LABELS = {"couette_linf": "L∞ / V", "velocity_linf_rel": "L∞ / U", "velocity_l1_rel": "L1 / U", "err_y_c_3": "y_c(3)",
                 "err_v_max": "v_c,max", "err_c_min": "c_min", "err_v_max1": "first v_c max", "err_omega": "ω",
-                "err_gamma": "γ", "err_jump": "Laplace jump"}
+                "err_gamma": "γ", "err_jump": "Laplace jump", "err_front_T1": "front at T = 1 (MPS)",
+                "err_front_T2": "front at T = 2 (MPS)"}
 
 
 def _hysing_case_among(runs) -> int | None:
@@ -112,6 +113,48 @@ def tip_figure(runs):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+DATA_LABELS = {"martin_moyce_a2.25": ("Martin & Moyce 1952, a = 2.25 in", "o"),
+               "martin_moyce_a1.125": ("Martin & Moyce 1952, a = 1.125 in", "s"),
+               "koshizuka_oka_exp": ("Koshizuka & Oka 1996, experiment", "^"),
+               "koshizuka_oka_mps": ("Koshizuka & Oka 1996, MPS (water only)", "-")}
+
+
+def front_figure(runs):
+    """A dam break's front z/L against T = t sqrt(2 g / L) of each run (run_dir, metrics, resolved) over the experiments
+    and Koshizuka & Oka's MPS computation (reference/data/dam_break_front.csv)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.4), constrained_layout=True)
+    t_max, z_max = 0.0, 0.0
+    for d, m, res in runs:
+        width = dam_break_width(res)
+        if width is None:
+            continue
+        g = -float(res["gravity"][1])
+        phases = "water alone" if len(res.get("phase", [])) == 1 else "with " + ", ".join(ph["name"] for ph in res["phase"][1:])
+        T, z = m["t"] * np.sqrt(2.0 * g / width), m["front_x"] / width
+        ax.plot(T, z, "-", lw=1.5, label=f"warpsph L/dx = {width / res['dx']:.0f}, {phases}" + _device_note(res))
+        t_max, z_max = max(t_max, float(T[-1])), max(z_max, float(np.nanmax(z)))
+    for src, d in dam_break_front().items():  # the data over the runs' span (Martin & Moyce's tank was longer)
+        label, style = DATA_LABELS.get(src, (src, "x"))
+        keep = d["T"] <= (t_max if t_max > 0 else np.inf) + 0.3
+        if style == "-":
+            ax.plot(d["T"][keep], d["z"][keep], "k--", lw=1.2, label=label)
+        else:
+            ax.plot(d["T"][keep], d["z"][keep], style, mfc="none", color="0.35", ms=5, label=label)
+    ax.set_xlabel("T = t √(2g/L)")
+    ax.set_ylabel("front z / L")
+    ax.set_xlim(left=0.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def _device_note(resolved: dict) -> str:
+    prov = resolved.get("provenance")
+    dev = prov.get("device", "") if isinstance(prov, dict) else ""
+    return f" ({dev})" if dev and dev != "cpu" else ""
 
 
 def snapshots_figure(run_dir: Path, resolved: dict, times=(1.0, 2.0, 3.0, 4.0, 5.0)):
@@ -274,6 +317,9 @@ def plot_compare(run_dirs: list[Path], out_dir: Path) -> list[Path]:
     tips = [r for r in runs if "y_tip" in r[1]]
     if tips:
         figs["compare_rt_tip"] = tip_figure(tips)
+    fronts = [r for r in runs if "front_x" in r[1] and dam_break_width(r[2]) is not None]
+    if fronts:
+        figs["compare_front"] = front_figure(fronts)
     common = {k: None for k in runs[0][1] if all(k in m for _, m, _ in runs)}
     if len(common) > 2:
         figs["compare_metrics"] = _overlay_figure(runs, [k for k in common if k not in ("t", "step")])
@@ -312,5 +358,7 @@ def plot_run(run_dir: Path, out: Path | None = None) -> list[Path]:
         figs |= {"bubble_metrics": bubble_figure([(d, m, res)]), "bubble_shape": shape_figure([(d, m, res)])}
     if "y_tip" in m:
         figs |= {"rt_tip": tip_figure([(d, m, res)]), "rt_snapshots": snapshots_figure(d, res)}
+    if "front_x" in m and dam_break_width(res) is not None:
+        figs["dam_break_front"] = front_figure([(d, m, res)])
     figs["profiles"] = profiles_figure(d, res)
     return [save_figure(fig, plots / f"{name}.png", tight=True) for name, fig in figs.items() if fig is not None]

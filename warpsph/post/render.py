@@ -90,18 +90,37 @@ def interface_contours(frame: Frame, scene: Scene, step: float | None = None) ->
 
     fl = frame.fluid
     phases = [k for k in range(len(scene.phase_names)) if np.any(frame.phase[fl] == k)]
-    if len(phases) < 2:
-        return []
     grid = Grid.covering(scene.lower, scene.upper, step or 0.25 * scene.dx)
     X, Y = np.meshgrid(*grid.axes())
+    lines = free_surface_contours(frame, scene, grid, X, Y) if scene.free_surface else []
+    if len(phases) < 2:
+        return lines
     x, phase = scene.with_images(frame.x[fl], frame.phase[fl], reach=4.5 * scene.h)
     sampler = GridSampler(x, 1.5 * scene.h)
-    lines = []
     for k in (phases[1:] if len(phases) == 2 else phases):
         z = sampler.average((phase == k).astype(np.float32), grid)
         z[z < 0.0] = np.nan  # no particle within reach
         lines += list(contourpy.contour_generator(X, Y, z).lines(0.5))
     return [ln for ln in lines if len(ln) >= 2]
+
+
+def free_surface_contours(frame: Frame, scene: Scene, grid: Grid, X: np.ndarray, Y: np.ndarray) -> list[np.ndarray]:
+    """Polylines of the free surface: the 0.5 contour of the fluid's volume fraction a / (1 - b), a and b the kernel sums
+    (at 1.5h, times the particle volume dx^2) of the fluid and of the wall particles, so that a wetted wall reads 1 and a
+    dry one 0 rather than tracing the wall."""
+    import contourpy
+
+    cell = scene.dx * scene.dx
+    parts = []
+    for sel in (frame.fluid, ~frame.fluid):
+        if not sel.any():
+            parts.append(np.zeros(X.shape))
+            continue
+        (x,) = scene.with_images(frame.x[sel], reach=4.5 * scene.h)
+        parts.append(GridSampler(x, 1.5 * scene.h).density(grid) * cell)
+    a, b = parts
+    z = a / np.maximum(1.0 - b, 0.05)
+    return list(contourpy.contour_generator(X, Y, z).lines(0.5))
 
 
 def field_grid(frame: Frame, scene: Scene, field: str) -> tuple[Grid, np.ndarray]:
@@ -221,8 +240,9 @@ def _legend(fig, layout: Layout, scene: Scene, frame: Frame, field: str) -> None
         handles += [Patch(color=c, label=name) for c, name in zip(phase_colours(len(scene.phase_names)), scene.phase_names)]
     if np.any(~frame.fluid):
         handles.append(Patch(color=WALL_COLOUR, label="wall"))
-    if len(scene.phase_names) >= 2:
-        handles.append(Line2D([], [], color=INTERFACE_COLOUR, lw=1.2, label="interface"))
+    lines = [name for name, has in (("interface", len(scene.phase_names) >= 2), ("free surface", scene.free_surface)) if has]
+    if lines:
+        handles.append(Line2D([], [], color=INTERFACE_COLOUR, lw=1.2, label=" and ".join(lines)))
     if scene.reference in ("hysing1", "hysing2") and abs(frame.t - 3.0) < 1e-6:
         handles.append(Line2D([], [], color="#d62728", marker=".", ls="", label="MooNMD t = 3 s\n(Hysing et al. 2009)"))
     x, y, w, h = layout.side_rect

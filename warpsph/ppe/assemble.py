@@ -99,6 +99,7 @@ def fill_rows_kernel(free_surface: bool):
         corner: wp.array(dtype=wp.int32),
         v_wall: wp.array(dtype=wp.vec2),
         surface: wp.array(dtype=wp.int32),
+        near: wp.array(dtype=wp.int32),
         p_dirichlet: wp.array(dtype=wp.float64),
         start: wp.array(dtype=wp.int32),
         nbr: wp.array(dtype=wp.int32),
@@ -167,6 +168,9 @@ def fill_rows_kernel(free_surface: bool):
                 lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
         # the density-invariance term (Asai et al. 2012): rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
         error = (1.0 - theta[i] * prm.wall_volume) / (h * h)
+        if wp.static(free_surface):
+            if near[i] != 0:
+                error = 0.0  # a support the free surface truncates: its number density is low without any expansion
         rhs = -vol_i * wp.float64(div_i / h - lap_wall + alpha * error)
         if wp.static(free_surface):
             rhs += known
@@ -195,9 +199,11 @@ class PPEAssembler:
         self.b = wp.zeros(fluid_count, dtype=wp.float64, device=device)
         self.meta = wp.zeros(2, dtype=wp.int32, device=device)  # nnz, widest row: one read-back per assembly
 
-    def assemble(self, state, theta, v_star, x_old, surface, p_dirichlet, nl, prm, dt, alpha: float, keep: float) -> PPESystem:
-        """A and b at the current state; alpha and keep as in fill_ppe_rows (Scheme.ppe_shares); state.v is u^n; surface and
-        p_dirichlet: the free-surface flags and their pressures (read only with a free surface)."""
+    def assemble(self, state, theta, v_star, x_old, surface, near, p_dirichlet, nl, prm, dt, alpha: float,
+                 keep: float) -> PPESystem:
+        """A and b at the current state; alpha and keep as in fill_ppe_rows (Scheme.ppe_shares); state.v is u^n; surface,
+        near and p_dirichlet: the free-surface flags, the supports it truncates and the surface's pressures (read only with
+        a free surface)."""
         s, n = state, self.n
         self.meta.zero_()
         wp.launch(self.count_kernel, dim=n, inputs=[s.tag, surface, nl.start, nl.nbr, self.counts, self.meta], device=self.device)
@@ -209,7 +215,7 @@ class PPEAssembler:
             self.indices = wp.zeros(cap, dtype=wp.int32, device=self.device)
             self.data = wp.zeros(cap, dtype=wp.float64, device=self.device)
         wp.launch(self.fill_kernel, dim=n,
-                  inputs=[s.x, v_star, s.v, x_old, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, surface, p_dirichlet,
+                  inputs=[s.x, v_star, s.v, x_old, theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall, surface, near, p_dirichlet,
                           nl.start, nl.nbr, self.indptr, prm, dt, float(alpha), float(keep)],
                   outputs=[self.indices, self.data, self.b], device=self.device)
         return PPESystem(self.indptr, self.indices, self.data, self.b, n, nnz, max_row)

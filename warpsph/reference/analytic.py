@@ -15,6 +15,12 @@ The viscous correction scales as sqrt(Oh), not Oh: with the outer fluid the inte
 boundary layer, sqrt(2 nu / omega) thick, sets the damping (Oh = mu / sqrt(rho sigma R) = 0.045: the mode's omega is
 11.5 % below omega_n).
 
+A standing gravity wave (linear, small amplitude; Lamb 1932, Sections 227 and 348) of wavenumber k on water of depth H:
+
+    omega^2 = g k tanh(k H),   the amplitude decaying at gamma = 2 nu k^2
+
+(the dissipation of the irrotational motion; free-slip walls and bottom add no boundary layer).
+
 Start-up Couette flow between walls y = 0 (velocity -V) and y = L (+V), fluid at rest at t = 0.
 The seed's Eq. 32 misses a factor 1/j; the correct Fourier series (shared/reference/README.md
 Section 3.1) is
@@ -158,3 +164,8 @@ def drop_response(t: np.ndarray, sigma: float, radius: float, rho_in: float, mu_
             acc += (np.exp(tt * sk) * eta_hat(sk) * (1.0 + 1j * (th + (th * cot - 1.0) * cot))).real
         out.append(r / m * acc)
     return np.array(out)
+
+
+def standing_wave(g: float, k: float, depth: float, nu: float) -> tuple[float, float]:
+    """(omega [rad/s], gamma [1/s]) of a linear standing gravity wave of wavenumber k on water of the given depth."""
+    return float(np.sqrt(g * k * np.tanh(k * depth))), float(2.0 * nu * k * k)

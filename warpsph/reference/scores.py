@@ -1,12 +1,12 @@
 """The headline errors of a run against its reference: Hysing et al. (2009), the oscillating drop's theory, an exact
-decaying field."""
+decaying field, the dam break's front, a standing wave's theory."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .analytic import drop_frequency, drop_response, fit_damped_cosine
-from .tables import hysing_series
+from .analytic import drop_frequency, drop_response, fit_damped_cosine, standing_wave
+from .tables import dam_break_front, hysing_series
 
 # Hysing et al. (2009), TP2D finest grid (shared/reference/README.md Section 1.2)
 HYSING_TC1 = {"y_c_3": 1.0813, "v_max": 0.2417, "t_v_max": 0.9213, "c_min": 0.9013, "t_c_min": 1.9041}
@@ -139,3 +139,36 @@ def decay_scores(m: dict[str, np.ndarray]) -> dict[str, float]:
     return {"t": float(t[-1]), "l1": float(m["velocity_l1"][-1] / u[-1]), "linf": float(m["velocity_linf"][-1] / u[-1]),
             "l1_max": float(np.max(m["velocity_l1"] / u)), "ke_err": float(ke[-1] / ke_exact[-1] - 1.0),
             "decay_rate": float(rate), "decay_err": float(rate / rate_exact - 1.0)}
+
+
+DAM_BREAK_TIMES = (1.0, 2.0, 3.0)  # T = t sqrt(2 g / L) at which a dam break's front is scored
+
+
+def dam_break_scores(t: np.ndarray, front_x: np.ndarray, width: float, g: float) -> dict[str, float]:
+    """A dam break's front (metrics.front: front_x [m] at output times t [s]) against the data at T = 1, 2, 3: z/L
+    (front_T1 ...), its relative error against Koshizuka & Oka's MPS run of the water-only scene (err_front_T1 ...) and
+    against their experiment (err_exp_T1 ...; the data's T up to 3.1). A time the run did not reach is left out."""
+    scale = np.sqrt(2.0 * g / width)
+    T, z = np.asarray(t) * scale, np.asarray(front_x) / width
+    ref = dam_break_front()
+    out = {}
+    for tq in DAM_BREAK_TIMES:
+        if not _reaches(T, tq):
+            continue
+        zq = float(np.interp(tq, T, z))
+        k = f"T{tq:g}"
+        out[f"front_{k}"] = zq
+        out[f"err_front_{k}"] = zq / float(np.interp(tq, ref["koshizuka_oka_mps"]["T"], ref["koshizuka_oka_mps"]["z"])) - 1.0
+        out[f"err_exp_{k}"] = zq / float(np.interp(tq, ref["koshizuka_oka_exp"]["T"], ref["koshizuka_oka_exp"]["z"])) - 1.0
+    return out
+
+
+def wave_scores(t: np.ndarray, left: np.ndarray, right: np.ndarray, g: float, k: float, depth: float,
+                nu: float) -> dict[str, float]:
+    """A standing wave's elevation at the side walls (metrics.free_surface: surface_left, surface_right [m]) fitted with
+    c + A exp(-gamma t) cos(omega t + phi), its half difference (the first mode's amplitude, the mean level removed):
+    omega and gamma and their relative errors against linear theory (analytic.standing_wave)."""
+    omega, gamma = standing_wave(g, k, depth, nu)
+    fit = fit_damped_cosine(t, (np.asarray(right) - np.asarray(left)) / 2.0, omega)
+    return {"omega_fit": fit["omega"], "gamma_fit": fit["gamma"], "omega_theory": omega, "gamma_theory": gamma,
+            "err_omega": fit["omega"] / omega - 1.0, "err_gamma": fit["gamma"] / gamma - 1.0 if gamma > 0 else float("nan")}

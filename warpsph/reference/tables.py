@@ -32,3 +32,15 @@ def hysing_shape(case: int = 1) -> np.ndarray:
 def layzer_tip() -> dict[str, np.ndarray]:
     _, d = load_csv("rti_layzer_model_tip_height.csv")
     return {"t": d[:, 0], "y_tip": d[:, 1]}
+
+
+def dam_break_front() -> dict[str, dict[str, np.ndarray]]:
+    """The dam-break fronts z/L against T = t sqrt(2 g / L), by source (martin_moyce_a2.25, martin_moyce_a1.125,
+    koshizuka_oka_exp, koshizuka_oka_mps: the last a computation, water only)."""
+    with data_path("dam_break_front.csv").open() as f:
+        rows = [ln.strip().split(",") for ln in f if not ln.startswith("#")][1:]
+    out: dict[str, dict[str, np.ndarray]] = {}
+    for src in dict.fromkeys(r[0] for r in rows):
+        d = np.array([[float(r[1]), float(r[2])] for r in rows if r[0] == src])
+        out[src] = {"T": d[:, 0], "z": d[:, 1]}
+    return out

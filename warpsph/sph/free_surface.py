@@ -1,4 +1,4 @@
-"""Free surfaces: which particles lie on one, the direction out of the fluid there, and its curvature.
+"""Free surfaces: which particles lie on one, the direction out of the fluid there, and the pressure they take.
 
 A scene whose phases do not fill the box has empty space above (or around) the fluid. A particle there sees a truncated
 kernel support, which the divergence of position measures (Lee et al. 2008; Lind et al. 2012):
@@ -12,9 +12,7 @@ that it does not leave it. On the start lattice the top row reads 1.41-1.44 (h =
 spacing below the surface) and the row under it 1.97-2.10, interior rows 2.00; Lind et al.'s 1.5, set for particles on
 the surface itself, leaves too little margin, so the threshold is their middle, 1.7.
 The kernel-gradient sum G_a = sum_b V_b grad_a W_ab points into the fluid: the free surface's normal (seed Eq. 24 with the
-colour 1 in the fluid and 0 in the empty space). With a surface tension the surface's pressure is Young-Laplace's,
-sigma kappa, kappa = -div n^ from those normals (Eqs. 22, 29): the PPE's Dirichlet values carry the surface tension, and a
-drop at rest is an equilibrium of the pressure alone.
+colour 1 in the fluid and 0 in the empty space).
 """
 
 from __future__ import annotations
@@ -24,7 +22,6 @@ import warp as wp
 from .kernel import grad_w_quintic
 from .neighbors import pair_vector
 from .state import TAG_FLUID, SphParams
-from .surface_tension import compute_curvature
 
 SURFACE_DIV = 1.7  # div r below this: a free-surface particle
 SURFACE_DIV_K = wp.constant(SURFACE_DIV)
@@ -66,20 +63,22 @@ def detect_free_surface(
 
 
 
-NORMAL_MIN = 0.2  # |G| h above which a particle's free-surface normal counts for the curvature (top row 0.47-0.52, the next <= 0.08)
-NORMAL_MIN_K = wp.constant(NORMAL_MIN)
-
-
 @wp.kernel
-def free_surface_normals(inward: wp.array(dtype=wp.vec2), prm: SphParams, unit: wp.array(dtype=wp.vec2)):
-    """The unit normal into the fluid, G / |G|, where |G| h > NORMAL_MIN; 0 elsewhere (Eq. 30's role for a free surface)."""
+def mark_near_surface(surface: wp.array(dtype=wp.int32), tag: wp.array(dtype=wp.int32), start: wp.array(dtype=wp.int32),
+                      nbr: wp.array(dtype=wp.int32), near: wp.array(dtype=wp.int32)):
+    """near = 1 where the particle or a fluid neighbour is on the free surface: a support the surface truncates, whose
+    number density reads low without a void (the void and volume checks, the density-invariance term skip it)."""
     i = wp.tid()
-    g = inward[i]
-    lg = wp.length(g)
-    u = wp.vec2(0.0, 0.0)
-    if lg * prm.h > NORMAL_MIN_K:
-        u = g / lg
-    unit[i] = u
+    flag = surface[i]
+    for k in range(start[i], start[i + 1]):
+        j = nbr[k]
+        if tag[j] == TAG_FLUID and surface[j] != 0:
+            flag = 1
+    near[i] = flag
+
+
+NORMAL_MIN = 0.2  # |G| h above which a particle's free-surface normal is reliable (top row 0.47-0.52, the next <= 0.08)
+NORMAL_MIN_K = wp.constant(NORMAL_MIN)
 
 
 @wp.kernel
@@ -88,18 +87,15 @@ def surface_pressure(
     m: wp.array(dtype=float),
     surface: wp.array(dtype=wp.int32),
     inward: wp.array(dtype=wp.vec2),
-    curvature: wp.array(dtype=float),
-    sigma: float,
     g_w: wp.vec2,
     split: float,
     prm: SphParams,
     p_dirichlet: wp.array(dtype=wp.float64),
 ):
     """The pressure a free-surface particle's PPE row takes [Pa]. The surface lies half a spacing beyond the particle
-    (delta = dx / 2 along the outward normal -G / |G|), where the pressure is the ambient one (0) plus Young-Laplace's
-    sigma kappa; the particle's own is that plus the hydrostatic weight of the half spacing, -rho0 g_w . delta n (with p = 0
-    at the particle itself a tank's pressure was rho0 g dx / 2 short). Under the hydrostatic split (split = 1) the PPE's
-    unknown is p - rho0 g_w . x."""
+    (delta = dx / 2 along the outward normal -G / |G|), where the pressure is the ambient one, 0; the particle's own is
+    the hydrostatic weight of the half spacing, -rho0 g_w . delta n (with p = 0 at the particle itself a tank's pressure
+    was rho0 g dx / 2 short). Under the hydrostatic split (split = 1) the PPE's unknown is p - rho0 g_w . x."""
     i = wp.tid()
     p = float(0.0)
     if surface[i] != 0:
@@ -108,40 +104,30 @@ def surface_pressure(
         shift = wp.vec2(0.0, 0.0)
         if lg * prm.h > NORMAL_MIN_K:
             shift = (-0.5 * prm.dx / lg) * g
-        if sigma > 0.0:
-            p = sigma * curvature[i]
-        p -= m[i] / prm.wall_volume * wp.dot(g_w, shift + split * x[i])
+        p = -m[i] / prm.wall_volume * wp.dot(g_w, shift + split * x[i])
     p_dirichlet[i] = wp.float64(p)
 
 
 class FreeSurface:
-    """The free-surface stage of a scene with empty space: each step's surface flags and normals, and the pressures the
-    PPE's Dirichlet rows take (0, or sigma kappa with a surface tension)."""
+    """The free-surface stage of a scene with empty space: each step's surface flags, normals and the supports the surface
+    truncates, and the pressures the PPE's Dirichlet rows take."""
 
-    def __init__(self, fluid_count: int, sigma: float, g_w, split: bool, surface: wp.array, device):
+    def __init__(self, fluid_count: int, g_w, split: bool, surface: wp.array, near: wp.array, device):
         self.fluid_count = fluid_count
-        self.sigma = float(sigma)
         self.g_w = wp.vec2(*g_w)  # the gravity across walls, which the surface's hydrostatic half spacing feels
         self.split = 1.0 if split else 0.0
         self.device = device
         self.surface = surface  # the scheme's flags (length fluid_count)
+        self.near = near  # 1 on the surface and where a surface particle lies within the support
         self.inward = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
         self.div_r = wp.zeros(fluid_count, dtype=float, device=device)
         self.p_dirichlet = wp.zeros(fluid_count, dtype=wp.float64, device=device)
-        if self.sigma > 0.0:
-            self.unit = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
-            self.curvature = wp.zeros(fluid_count, dtype=float, device=device)
-        else:
-            self.curvature = wp.zeros(1, dtype=float, device=device)
 
     def detect(self, state, theta, nl, prm) -> None:
-        """Flag the surface at the current positions; with a surface tension, its curvature and Laplace pressure."""
+        """Flag the surface at the current positions and set its particles' pressures."""
         s, nf, dev = state, self.fluid_count, self.device
         wp.launch(detect_free_surface, dim=nf, inputs=[s.x, theta, s.tag, nl.start, nl.nbr, prm],
                   outputs=[self.surface, self.inward, self.div_r], device=dev)
-        if self.sigma > 0.0:
-            wp.launch(free_surface_normals, dim=nf, inputs=[self.inward, prm], outputs=[self.unit], device=dev)
-            wp.launch(compute_curvature, dim=nf, inputs=[s.x, self.unit, theta, s.tag, nl.start, nl.nbr, prm],
-                      outputs=[self.curvature], device=dev)
-        wp.launch(surface_pressure, dim=nf, inputs=[s.x, s.m, self.surface, self.inward, self.curvature, self.sigma, self.g_w,
-                                                    self.split, prm], outputs=[self.p_dirichlet], device=dev)
+        wp.launch(mark_near_surface, dim=nf, inputs=[self.surface, s.tag, nl.start, nl.nbr], outputs=[self.near], device=dev)
+        wp.launch(surface_pressure, dim=nf, inputs=[s.x, s.m, self.surface, self.inward, self.g_w, self.split, prm],
+                  outputs=[self.p_dirichlet], device=dev)

@@ -29,6 +29,28 @@ from .projection import wrap_periodic
 from .state import TAG_FLUID, SphParams
 
 
+@wp.func
+def keep_off_walls(x: wp.vec2, d: wp.vec2, prm: SphParams) -> wp.vec2:
+    """The shift d less what would carry x closer than dx / 2 to a wall. Along a free surface that meets a wall the
+    surface's normal leans off the wall's (the wall particles above the water count in it), and the tangential shift of
+    the particle at the contact line pointed into the wall: at L/dx = 100 a dam break's corner particle crept through the
+    left wall in 500 steps."""
+    out = d
+    gap = 0.5 * prm.dx
+    for k in range(2):
+        periodic = prm.periodic_x
+        if k == 1:
+            periodic = prm.periodic_y
+        if periodic == 0:
+            lo = prm.lower[k] + gap - x[k]  # <= 0 while x keeps its gap
+            hi = prm.upper[k] - gap - x[k]
+            if out[k] < 0.0 and out[k] < lo:
+                out[k] = wp.min(0.0, lo)
+            if out[k] > 0.0 and out[k] > hi:
+                out[k] = wp.max(0.0, hi)
+    return out
+
+
 def shift_kernel(free_surface: bool):
     """The shift's kernel, specialised once: with a free surface a surface particle keeps only the part along it."""
 
@@ -79,7 +101,7 @@ def shift_kernel(free_surface: bool):
             g = inward[i]
             if surface[i] != 0 and wp.dot(g, g) > 0.0:
                 n = wp.normalize(g)
-                d = d - wp.dot(d, n) * n
+                d = keep_off_walls(xi, d - wp.dot(d, n) * n, prm)
         dr[i] = d
         dv[i] = wp.vec2(wp.dot(gux, d), wp.dot(guy, d))
 

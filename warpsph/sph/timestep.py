@@ -24,16 +24,18 @@ def reset_stats(stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32)):
     stats[0] = 0.0
     stats[1] = 1.0e30
     stats[2] = 1.0e30
+    stats[3] = 0.0
     flag[0] = 0
 
 
 @wp.kernel
 def reduce_speed_and_check(
     x: wp.array(dtype=wp.vec2), v: wp.array(dtype=wp.vec2), p: wp.array(dtype=float), theta: wp.array(dtype=float),
-    r2_closest: wp.array(dtype=float), surface: wp.array(dtype=wp.int32), prm: SphParams,
+    r2_closest: wp.array(dtype=float), surface: wp.array(dtype=wp.int32), near: wp.array(dtype=wp.int32), prm: SphParams,
     stats: wp.array(dtype=float), flag: wp.array(dtype=wp.int32), where: wp.array(dtype=wp.int32),
 ):
-    """stats = (max |v|^2, min Theta away from a free surface, min closest-pair distance^2) over fluid particles; flag
+    """stats = (max |v|^2, min Theta away from a free surface, min closest-pair distance^2, free-surface particles) over
+    fluid particles; flag
     non-finite fields and particles outside the fluid box."""
     i = wp.tid()
     vi = v[i]
@@ -44,9 +46,11 @@ def reduce_speed_and_check(
         bad = BAD_NONFINITE
     else:
         wp.atomic_max(stats, 0, v2)
-        if surface[i] == 0:  # a free-surface particle's support is truncated, not a void
+        if near[i] == 0:  # a support that reaches a free surface is truncated, not a void
             wp.atomic_min(stats, 1, theta[i])
         wp.atomic_min(stats, 2, r2_closest[i])
+        if surface[i] != 0:
+            wp.atomic_add(stats, 3, 1.0)
         tol = 0.5 * prm.dx  # a particle this deep in a wall layer has gone through it
         if prm.periodic_x == 0 and (xi[0] < prm.lower[0] - tol or xi[0] > prm.upper[0] + tol):
             bad = BAD_OUTSIDE
@@ -61,13 +65,15 @@ def reduce_speed_and_check(
 class StepState:
     """One step's reduction (StepCheck.read): the fastest fluid speed [m/s], the smallest number density over the
     lattice's (Theta_a x cell; 1 on the start lattice) and the closest fluid pair over dx (both as the step's density pass
-    saw them, at r*), and a flag (BAD_NONFINITE, BAD_OUTSIDE or 0) with a bad particle's index."""
+    saw them, at r*), the share of the fluid particles on a free surface, and a flag (BAD_NONFINITE, BAD_OUTSIDE or 0) with
+    a bad particle's index."""
 
     u_max: float
     density_min: float
     closest_pair: float
     flag: int
     where: int
+    surface_share: float = 0.0
 
 
 class StepCheck:
@@ -76,19 +82,19 @@ class StepCheck:
     def __init__(self, fluid_count: int, device):
         self.fluid_count = fluid_count
         self.device = device
-        self.stats = wp.zeros(3, dtype=float, device=device)
+        self.stats = wp.zeros(4, dtype=float, device=device)
         self.flagwhere = wp.zeros(2, dtype=wp.int32, device=device)  # the flag, and the index of a bad particle
         self.flag = self.flagwhere[0:1]
         self.where = self.flagwhere[1:2]
 
-    def read(self, state, prm: SphParams, theta, r2_closest, surface) -> StepState:
+    def read(self, state, prm: SphParams, theta, r2_closest, surface, near) -> StepState:
         wp.launch(reset_stats, dim=1, inputs=[], outputs=[self.stats, self.flag], device=self.device)
-        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, surface, prm],
+        wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, surface, near, prm],
                   outputs=[self.stats, self.flag, self.where], device=self.device)
         st = self.stats.numpy()
         fw = self.flagwhere.numpy()
         return StepState(math.sqrt(max(float(st[0]), 0.0)), float(st[1]) * prm.wall_volume, math.sqrt(float(st[2])) / prm.dx,
-                         int(fw[0]), int(fw[1]))
+                         int(fw[0]), int(fw[1]), float(st[3]) / self.fluid_count)
 
 
 def effective_nu_max(rho0: list[float], mu: list[float]) -> float:
