@@ -43,7 +43,10 @@ SWEEPS := couette:cases/couette.toml:dx=0.05,0.025,0.0125 \
 	tc2:cases/bubble_hysing_tc2.toml:dx=1/20,1/40 \
 	rt:cases/rayleigh_taylor.toml:dx=0.02,0.01 \
 	drop:cases/oscillating_drop.toml:dx=0.02,0.2/15 \
-	static_drop:cases/static_drop.toml:dx=0.025,0.0125
+	static_drop:cases/static_drop.toml:dx=0.025,0.0125 \
+	tank_at_rest:cases/tank_at_rest.toml:dx=0.02 \
+	dam_break:cases/dam_break.toml:dx=0.00584,0.00292,0.00146 \
+	standing_wave:cases/standing_wave.toml:dx=0.02,0.01,0.005
 sweeps: $(STAMP)
 	@set -e; for s in $(SWEEPS); do \
 		name=$${s%%:*}; rest=$${s#*:}; case=$${rest%%:*}; grid=$${rest#*:}; \

@@ -25,7 +25,16 @@ COLUMNS = {
     "rt": [("y_tip_end", "y_tip(t* = 5) [m]", 1.0, "{:.4f}"), ("y_tip_err_t5", "against the Layzer model [m]", 1.0, "{:+.4f}")],
     "drop": [("err_omega", "ω", PCT, "{:+.2f} %"), ("err_gamma", "γ", PCT, "{:+.1f} %")],
     "static_drop": [("err_jump", "Δp / (σ/R) − 1", PCT, "{:+.2f} %"), ("v_max_late", "largest speed, t ≥ 1 s [m/s]", 1.0, "{:.3f}")],
+    "tank_at_rest": [("v_max_run", "largest speed over 2 s [m/s]", 1.0, "{:.1e}"),
+                     ("p_bottom_err", "bottom pressure against ρg(H − y)", PCT, "{:+.3f} %"),
+                     ("spread_max_dx", "surface spread / dx", 1.0, "{:.3f}")],
+    "dam_break": [("err_front_T1", "front at T = 1", PCT, "{:+.2f} %"), ("err_front_T2", "T = 2", PCT, "{:+.2f} %"),
+                  ("err_front_T3", "T = 3", PCT, "{:+.2f} %"), ("err_exp_T2", "T = 2 against the experiment", PCT, "{:+.1f} %")],
+    "standing_wave": [("err_omega", "ω", PCT, "{:+.2f} %"), ("err_gamma", "γ", PCT, "{:+.0f} %")],
 }
+MODEL_COLUMNS = [("particles", "particles", "{:,.0f}"), ("steps", "steps", "{:,.0f}"), ("wall_s", "wall time to T = 3", "{:.1f} s"),
+                 ("err_front_T1", "front at T = 1 against MPS", "{:+.2f} %"), ("err_front_T2", "T = 2", "{:+.2f} %"),
+                 ("err_exp_T1", "T = 1 against the experiment", "{:+.1f} %"), ("err_exp_T2", "T = 2", "{:+.1f} %")]
 
 
 def across(case: str, dx: float) -> str:
@@ -38,6 +47,8 @@ def across(case: str, dx: float) -> str:
         return f"{round(1 / dx)} across"
     if case == "poiseuille":
         return f"{round(1e-3 / dx)} across"
+    if case == "dam_break":
+        return f"L/{round(0.146 / dx)}"
     return f"{dx:g}"
 
 
@@ -57,11 +68,25 @@ def rows(path: Path) -> list[str]:
     return out
 
 
+def model_rows(path: Path) -> list[str]:
+    """The dam break modelled two ways (benchmarks/free_surface.py's models.csv)."""
+    with open(path, newline="") as f:
+        data = list(csv.DictReader(f))
+    out = ["| model | L/dx | device, date | " + " | ".join(h for _, h, _ in MODEL_COLUMNS) + " |", "|---" * (3 + len(MODEL_COLUMNS)) + "|"]
+    for r in sorted(data, key=lambda r: (int(r["L_dx"]), r["device"], r["model"])):
+        device = "CPU" if r["device"] == "cpu" else (r.get("device_name") or r["device"]).replace("NVIDIA ", "")
+        vals = [fmt.format(float(r[k]) * (PCT if k.startswith("err") else 1.0)) for k, _, fmt in MODEL_COLUMNS]
+        out.append(f"| {r['model']} | {r['L_dx']} | {device}, {r['date']} | " + " | ".join(vals) + " |")
+    return out
+
+
 def main(argv: list[str]) -> int:
-    paths = [Path(a) for a in argv] or sorted((ROOT / "docs" / "data").glob("*/sweep.csv"))
+    paths = [Path(a) for a in argv] or sorted((ROOT / "docs" / "data").glob("*/*.csv"))
     for p in paths:
+        if p.name not in ("sweep.csv", "models.csv"):
+            continue
         print(f"### {p.parent.name}\n")
-        print("\n".join(rows(p)) + "\n")
+        print("\n".join(rows(p) if p.name == "sweep.csv" else model_rows(p)) + "\n")
     return 0
 
 

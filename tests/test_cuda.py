@@ -68,7 +68,7 @@ def test_cuda_step_reductions_match_the_host():
     sim = Simulation(load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"]), "cuda:0")
     sim.advance_to(0.05)
     s = sim.scheme
-    st = sim.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface)
+    st = sim.check.read(s.state, s.params, s.theta, s.r2_closest, s.surface, s.near)
     nf = s.state.fluid_count
     v = s.state.v.numpy()[:nf].astype(np.float64)
     assert st.u_max == pytest.approx(np.sqrt((v**2).sum(axis=1).max()), rel=1e-6)
@@ -85,3 +85,25 @@ def test_cuda_run_through_the_command_line(tmp_path):
                        timeout=900)
     assert r.returncode == 0, r.stderr
     assert (out / "final.npz").is_file() and 'device = "cuda:0"' in (out / "resolved.toml").read_text()
+
+
+def test_cuda_free_surface_on_the_device_ppe():
+    """A free surface on CUDA with the device PPE (its Dirichlet rows, no gauge): the tank at rest stays at rest
+    (max |v| <= 1e-3 m/s over 0.5 s) and the dam break at L/dx = 25 gives the CPU's front at T = 1 and 2 to 1 %."""
+    from test_free_surface import tank
+
+    from helpers import metric_series
+    from warpsph.reference.scores import dam_break_scores
+
+    sim = Simulation(tank(dx=0.05, t_end=0.5), "cuda:0")
+    assert sim.case.solver.ppe_backend == "auto" and type(sim.scheme.pressure).__name__ == "DevicePressureSolver"
+    v_max = 0.0
+    while sim.t < 0.5 - 1e-12:
+        dt, _ = sim.choose_dt(0.5)
+        sim.advance_to(sim.t + dt)
+        v_max = max(v_max, float(np.linalg.norm(sim.state.v.numpy()[: sim.state.fluid_count], axis=1).max()))
+    assert v_max <= 1e-3
+    c = load_case(CASES / "dam_break.toml", ["t_end=0.1725294"])
+    fronts = [dam_break_scores(m["t"], m["front_x"], 0.146, 9.81) for m, _ in (metric_series(c, d) for d in ("cpu", "cuda:0"))]
+    for k in ("front_T1", "front_T2"):
+        assert fronts[1][k] == pytest.approx(fronts[0][k], rel=0.01), fronts

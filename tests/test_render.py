@@ -178,3 +178,22 @@ def test_the_docs_pictures_are_pictures():
         assert path.is_file(), path
         img = _image(path)
         assert img.shape[1] >= 600 and img.shape[0] >= 400 and _not_blank(img), path
+
+
+def test_free_surface_line_follows_the_water_not_the_walls():
+    """A tank at rest under empty space: the free-surface line is one line at the water's level H = 0.6 m across the tank,
+    and none traces the dry walls above it (the wall particles' share of the kernel sum is taken out)."""
+    from warpsph.post.frames import Frame, Scene
+    from warpsph.post.render import interface_contours
+    from warpsph.simulation import Simulation
+    from test_free_surface import tank
+
+    sim = Simulation(tank(dx=0.05), "cpu")
+    f = sim.frame_fields()
+    frame = Frame.from_fields(f, 0.0)
+    c = sim.case
+    scene = Scene("tank", ["water"], [1000.0], c.domain.lower, c.domain.upper, c.dx, c.h, None, free_surface=True)
+    lines = interface_contours(frame, scene)
+    assert len(lines) == 1
+    assert np.allclose(lines[0][:, 1], 0.6, atol=0.5 * c.dx)
+    assert lines[0][:, 0].min() < 0.05 and lines[0][:, 0].max() > 0.95

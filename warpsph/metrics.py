@@ -281,7 +281,20 @@ def front(sim, f) -> dict[str, float]:
     return {"front_x": float(x[low, 0].max() + 0.5 * sim.case.dx) if low.any() else float("nan")}
 
 
+def hydrostatic(sim, f) -> dict[str, float]:
+    """A tank at rest: the mean pressure of the fluid particles within 2 dx of the floor against rho0 |g| (H - y), H the
+    water level (the highest fluid particle + dx / 2), as p_bottom_err (relative, signed); the densest phase."""
+    heavy = int(np.argmax([ph.rho0 for ph in sim.case.phases]))
+    sel = (f["tag"] == 0) & (f["phase"] == heavy)
+    x, p = f["x"][sel], f["p"][sel]
+    level = float(x[:, 1].max()) + 0.5 * sim.case.dx
+    low = x[:, 1] < sim.case.domain.lower[1] + 2.0 * sim.case.dx
+    exact = sim.case.phases[heavy].rho0 * abs(sim.case.gravity[1]) * (level - x[low, 1])
+    return {"p_bottom_err": float(p[low].mean() / exact.mean() - 1.0) if low.any() else float("nan")}
+
+
 REGISTRY = {
+    "hydrostatic": hydrostatic,
     "free_surface": free_surface,
     "front": front,
     "pressure_jump": pressure_jump,

@@ -163,6 +163,12 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
             if m["t"][-1] >= tt - 1e-9:
                 out[f"y_tip_err_t{tt:g}"] = float(np.interp(tt, m["t"], m["y_tip"]) - np.interp(tt, ref["t"], ref["y_tip"]))
         out["y_tip_end"] = float(m["y_tip"][-1])
+    if "p_bottom_err" in m:  # a tank at rest: the worst over the run
+        out["p_bottom_err"] = float(m["p_bottom_err"][np.argmax(np.abs(m["p_bottom_err"]))])
+        if "v_max" in m:
+            out["v_max_run"] = float(np.max(m["v_max"]))
+        if "surface_spread" in m:
+            out["spread_max_dx"] = float(np.nanmax(m["surface_spread"])) / float(res["dx"])
     if "front_x" in m and scene == "dam_break":
         out.update(dam_break_scores(m["t"], m["front_x"], dam_break_width(res), -float(res["gravity"][1])))
     if "surface_left" in m and scene == "standing_wave" and len(m["t"]) > 5:

@@ -13,7 +13,7 @@ WALL_SIDES = ("bottom", "top", "left", "right")
 WALL_TYPES = ("no-slip", "free-slip")
 PPE_BACKENDS = ("auto", "host", "device")
 METRICS = ("kinetic_energy", "v_max", "couette_linf", "bubble", "y_tip", "deformation", "disorder", "net_flux",
-           "velocity_error", "compressive", "pressure_jump", "free_surface", "front")
+           "velocity_error", "compressive", "pressure_jump", "free_surface", "front", "hydrostatic")
 FILL_SHAPES = ("circle", "ellipse", "box", "sine")
 
 
