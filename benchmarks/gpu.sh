@@ -57,7 +57,8 @@ for part in "$@"; do
       t0=$(date +%s)
       "$PY" -m warpsph run cases/dam_break.toml --out "$WORK/dam_break_T8" --overwrite --device cuda --set dx=0.00146 \
         --set t_end=0.6901176 --set output.every=0.0431324 --no-vtk > "$OUT/dam_break_T8.log" 2>&1
-X
+      rc=$?
+      echo "dam break L/dx = 100 to T = 8: exit $rc, $(( $(date +%s) - t0 )) s with start-up; $(grep -h 'done:' "$OUT/dam_break_T8.log" | tail -1)"
       cp "$WORK/dam_break_T8/metrics.csv" "$OUT/dam_break_T8_metrics.csv" 2>/dev/null
       "$PY" benchmarks/free_surface.py --device cuda --work "$WORK/dam_break_models" --data "$OUT/dam_break_models" \
         --figure "$OUT/dam_break_models.png" 2>&1 | tee "$OUT/free_surface.log" | tail -4
