@@ -163,8 +163,9 @@ def headline_errors(run_dir: Path) -> dict[str, float]:
             if m["t"][-1] >= tt - 1e-9:
                 out[f"y_tip_err_t{tt:g}"] = float(np.interp(tt, m["t"], m["y_tip"]) - np.interp(tt, ref["t"], ref["y_tip"]))
         out["y_tip_end"] = float(m["y_tip"][-1])
-    if "p_bottom_err" in m:  # a tank at rest: the worst over the run
-        out["p_bottom_err"] = float(m["p_bottom_err"][np.argmax(np.abs(m["p_bottom_err"]))])
+    if "p_bottom_err" in m:  # a tank at rest: the worst over the run (from the first step on: p is solved from it on)
+        e = m["p_bottom_err"][m["t"] > 0.0]
+        out["p_bottom_err"] = float(e[np.argmax(np.abs(e))]) if len(e) else float("nan")
         if "v_max" in m:
             out["v_max_run"] = float(np.max(m["v_max"]))
         if "surface_spread" in m:
