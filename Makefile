@@ -62,7 +62,7 @@ charts: $(STAMP)
 	@for d in docs/data/*/; do $(BIN)/warpsph plot $$d --out docs/img/$$(basename $$d); done
 
 # every picture of the README and the docs: the charts, and runs of the cases drawn by warpsph render and plot
-# (about 7 minutes on one core)
+# (about 8 minutes on one core)
 FIG := out/figures
 figures: charts
 	$(BIN)/warpsph run cases/bubble_hysing_tc1.toml --out $(FIG)/tc1 --overwrite --quiet --png --png-every 60
@@ -72,6 +72,13 @@ figures: charts
 	$(BIN)/warpsph run cases/rayleigh_taylor.toml --out $(FIG)/rt --overwrite --quiet --output-every 0.5
 	$(BIN)/warpsph plot $(FIG)/rt
 	cp $(FIG)/rt/plots/rt_snapshots.png docs/img/rt/
+	$(BIN)/warpsph run cases/dam_break.toml --out $(FIG)/dam_break --overwrite --quiet
+	$(BIN)/warpsph render $(FIG)/dam_break --frames 10,20,30,40
+	mkdir -p docs/img/dam_break
+	for k in 10 20 30 40; do cp $(FIG)/dam_break/png/frame_000$${k}_phase.png docs/img/dam_break/frame_T$${k%0}.png; done
+	@# the front at every resolution of make sweeps and with air (benchmarks/free_surface.py), when they have run
+	@[ ! -d out/sweep_dam_break ] || $(BIN)/warpsph plot out/sweep_dam_break/dx=* $$(ls -d out/dam_break_models/water_air/dx=* 2>/dev/null) --out $(FIG)/dam_break_compare
+	@[ ! -f $(FIG)/dam_break_compare/compare_front.png ] || cp $(FIG)/dam_break_compare/compare_front.png docs/img/dam_break/front.png
 	@for c in couette poiseuille; do \
 		$(BIN)/warpsph run cases/$$c.toml --out $(FIG)/$$c --overwrite --quiet && $(BIN)/warpsph plot $(FIG)/$$c && \
 		cp $(FIG)/$$c/plots/profiles.png docs/img/$$c/; done

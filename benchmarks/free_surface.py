@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 from warpsph.output.read import read_metrics  # noqa: E402
 
 L, G = 0.146, 9.81
-T3 = 3.0 * np.sqrt(L / (2.0 * G))  # t at T = 3 [s]
+T3 = 3.0 * np.sqrt(L / (2.0 * G))  # t at T = 3 [s], 0.2587941
 MODELS = {"water alone": "cases/dam_break.toml", "water + air": "cases/dam_break_air.toml"}
 KEYS = ("model", "L_dx", "dx", "device", "device_name", "date", "particles", "steps", "wall_s", "front_T1", "front_T2",
         "front_T3", "err_front_T1", "err_front_T2", "err_front_T3", "err_exp_T1", "err_exp_T2", "err_exp_T3")
@@ -37,7 +37,7 @@ def run_model(name: str, case: str, dx: float, device: str, work: Path) -> tuple
     """One model's point: (its sweep.csv row with the model's name, its metrics series)."""
     out = work / name.replace(" ", "").replace("+", "_")
     cmd = [sys.executable, "-m", "warpsph", "sweep", case, "--out", str(out), "--grid", f"dx={dx:g}", "--set",
-           f"t_end={T3:.7f}", "--device", device, "--workers", "1"]
+           f"t_end={np.ceil(T3 * 1e7) / 1e7:.7f}", "--device", device, "--workers", "1"]
     subprocess.run(cmd, cwd=ROOT, check=True)
     with open(out / "sweep.csv") as f:
         row = [r for r in csv.DictReader(f) if r["status"] == "ok"][-1]
@@ -72,8 +72,10 @@ def figure(rows: list[dict], fronts: list[dict], out: Path) -> None:
     for src, d in dam_break_front().items():
         label, style = DATA_LABELS.get(src, (src, "x"))
         keep = d["T"] <= 3.3
-        a.plot(d["T"][keep], d["z"][keep], "k--" if style == "-" else style, mfc="none", color="k" if style == "-" else "0.35",
-               ms=5, lw=1.2, label=label)
+        if style == "-":
+            a.plot(d["T"][keep], d["z"][keep], "k--", lw=1.2, label=label)
+        else:
+            a.plot(d["T"][keep], d["z"][keep], style, mfc="none", color="0.35", ms=5, label=label)
     for k, (model, ldx, dev) in enumerate(sorted({(r["model"], r["L_dx"], r["device"]) for r in fronts})):
         sel = [r for r in fronts if (r["model"], r["L_dx"], r["device"]) == (model, ldx, dev)]
         a.plot([float(r["T"]) for r in sel], [float(r["z"]) for r in sel], "-", color=f"C{k}", lw=1.6,

@@ -29,24 +29,6 @@ def pressure_gradient_pair(vol_j: float, rho_i: float, rho_j: float, dp: float, 
     return (vol_j * 2.0 / (rho_i + rho_j) * dp) * gw
 
 
-@wp.func
-def wall_contact(x: wp.vec2, u: wp.vec2, prm: SphParams) -> wp.vec2:
-    """A surface particle in the first layer against a wall (its centre within dx of it) loses its velocity into the wall.
-    Its pressure is imposed, not solved, so the PPE's wall condition does not stop it: a dam break's front ran into the
-    far wall at 3 m/s, piled its particles to 0.02 dx apart and stalled the step."""
-    out = u
-    for k in range(2):
-        periodic = prm.periodic_x
-        if k == 1:
-            periodic = prm.periodic_y
-        if periodic == 0:
-            if x[k] - prm.lower[k] < prm.dx and out[k] < 0.0:
-                out[k] = 0.0
-            if prm.upper[k] - x[k] < prm.dx and out[k] > 0.0:
-                out[k] = 0.0
-    return out
-
-
 CORRECTABLE = 0.1  # det L^-1 above which a surface particle's support is corrected (a flat surface's top row: ~0.5)
 CORRECTABLE_K = wp.constant(CORRECTABLE)
 
@@ -99,15 +81,13 @@ def correct_velocity_kernel(free_surface: bool):
                     g += (prm.wall_volume / rho_i * jump) * gw
                     if wp.static(free_surface):
                         m += prm.wall_volume * wp.outer(gw, -r)
-        u_new = ui - dt[0] * g
         if wp.static(free_surface):
             if surface[i] != 0:
                 if wp.determinant(m) > CORRECTABLE_K:
                     g = wp.inverse(m) * g
                 else:
                     g = -prm.gravity_split  # too few neighbours to measure a gradient: ambient pressure, free flight
-                u_new = wall_contact(xi, ui - dt[0] * g, prm)
-        v_new[i] = u_new
+        v_new[i] = ui - dt[0] * g
 
     return correct_velocity
 

@@ -26,7 +26,7 @@ import warp as wp
 from .kernel import grad_w_quintic
 from .neighbors import pair_vector
 from .projection import wrap_periodic
-from .state import TAG_FLUID, SphParams
+from .state import TAG_FLUID, SphParams, walled
 
 
 @wp.func
@@ -38,10 +38,7 @@ def keep_off_walls(x: wp.vec2, d: wp.vec2, prm: SphParams) -> wp.vec2:
     out = d
     gap = 0.5 * prm.dx
     for k in range(2):
-        periodic = prm.periodic_x
-        if k == 1:
-            periodic = prm.periodic_y
-        if periodic == 0:
+        if walled(prm, k):
             lo = prm.lower[k] + gap - x[k]  # <= 0 while x keeps its gap
             hi = prm.upper[k] - gap - x[k]
             if out[k] < 0.0 and out[k] < lo:

@@ -45,6 +45,15 @@ class SphParams:
     gravity_split: wp.vec2  # the gravity the hydrostatic split took off the particles, g_w (0 without the split) [m/s^2]
 
 
+@wp.func
+def walled(prm: SphParams, k: int) -> bool:
+    """Whether the box's sides along axis k (0: x, 1: y) are walls (not periodic)."""
+    periodic = prm.periodic_x
+    if k == 1:
+        periodic = prm.periodic_y
+    return periodic == 0
+
+
 @dataclass
 class ParticleState:
     """Particle fields; every array has length ``particle_count``."""
