@@ -59,7 +59,7 @@ sweeps: $(STAMP)
 
 # the speed-accuracy charts of docs/validation.md and the README, drawn from docs/data
 charts: $(STAMP)
-	@for d in docs/data/*/; do $(BIN)/warpsph plot $$d --out docs/img/$$(basename $$d); done
+	@for d in docs/data/*/; do [ ! -f $$d/sweep.csv ] || $(BIN)/warpsph plot $$d --out docs/img/$$(basename $$d) || exit 1; done
 
 # every picture of the README and the docs: the charts, and runs of the cases drawn by warpsph render and plot
 # (about 8 minutes on one core)
@@ -75,9 +75,9 @@ figures: charts
 	$(BIN)/warpsph run cases/dam_break.toml --out $(FIG)/dam_break --overwrite --quiet
 	$(BIN)/warpsph render $(FIG)/dam_break --frames 10,20,30,40
 	mkdir -p docs/img/dam_break
-	for k in 10 20 30 40; do cp $(FIG)/dam_break/png/frame_000$${k}_phase.png docs/img/dam_break/frame_T$${k%0}.png; done
+	for k in 10 20 30 40; do cp $(FIG)/dam_break/png/frame_000$${k}.png docs/img/dam_break/frame_T$${k%0}.png; done
 	@# the front at every resolution of make sweeps and with air (benchmarks/free_surface.py), when they have run
-	@[ ! -d out/sweep_dam_break ] || $(BIN)/warpsph plot out/sweep_dam_break/dx=* $$(ls -d out/dam_break_models/water_air/dx=* 2>/dev/null) --out $(FIG)/dam_break_compare
+	@[ ! -d out/sweep_dam_break ] || $(BIN)/warpsph plot out/sweep_dam_break/dx=* $$(ls -d out/dam_break_models/water_air/*/ 2>/dev/null) --out $(FIG)/dam_break_compare
 	@[ ! -f $(FIG)/dam_break_compare/compare_front.png ] || cp $(FIG)/dam_break_compare/compare_front.png docs/img/dam_break/front.png
 	@for c in couette poiseuille; do \
 		$(BIN)/warpsph run cases/$$c.toml --out $(FIG)/$$c --overwrite --quiet && $(BIN)/warpsph plot $(FIG)/$$c && \

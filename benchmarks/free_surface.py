@@ -91,13 +91,13 @@ def figure(rows: list[dict], fronts: list[dict], out: Path) -> None:
             b.loglog([float(r["wall_s"]) for r in sel], [abs(float(r[f"err_exp_{tq}"])) for r in sel], marker + "-",
                      color=f"C{k}", label=f"{model} ({dev}), front at T = {tq[1]}")
         for r in sel:
-            b.annotate(f"L/dx = {r['L_dx']}, {int(r['particles']):,} particles", (float(r["wall_s"]), abs(float(r["err_exp_T2"]))),
-                       fontsize=7, xytext=(4, 4), textcoords="offset points")
+            b.annotate(f"{int(r['particles']):,} particles", (float(r["wall_s"]), abs(float(r["err_exp_T2"]))),
+                       fontsize=7, xytext=(4, 4 + 8 * (dev != "cpu")), textcoords="offset points")
     b.set_xlabel("wall time to T = 3 [s]")
     b.set_ylabel("|front - K&O experiment| / experiment")
     b.grid(alpha=0.3, which="both")
     b.legend(fontsize=7)
-    b.set_title("speed against accuracy")
+    b.set_title(f"speed against accuracy (L/dx = {rows[0]['L_dx']})")
     fig.suptitle("dam break (Koshizuka & Oka 1996): water alone under a free surface, and water + air")
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=130)

@@ -25,9 +25,21 @@ fi
 for scheme in wcsph:100 iisph:10; do
   name=${scheme%%:*}; pfreq=${scheme#*:}
   start=$(date +%s.%N)
-  "$VENV/bin/pysph" run dam_break_2d --scheme "$name" --dx "$(python3 -c "print(1.0 / $RES)")" --tf 0.7 --pfreq "$pfreq" \
-    -d "$OUT/pysph_${name}_$RES" > "$OUT/pysph_${name}_$RES.log" 2>&1 || echo "PySPH $name failed: $OUT/pysph_${name}_$RES.log"
+  timeout "${PYSPH_LIMIT:-600}" "$VENV/bin/pysph" run dam_break_2d --scheme "$name" --dx "$(python3 -c "print(1.0 / $RES)")" \
+    --tf 0.7 --pfreq "$pfreq" -d "$OUT/pysph_${name}_$RES" > "$OUT/pysph_${name}_$RES.log" 2>&1 \
+    || echo "PySPH $name stopped before t = 0.7 s (exit $?): $OUT/pysph_${name}_$RES.log"
   python3 -c "import time; print(time.time() - $start)" > "$OUT/pysph_${name}_$RES.time"
+  # the front (t, the fluid's largest x) of every output PySPH wrote, also when it stopped early
+  "$VENV/bin/python" - "$OUT/pysph_${name}_$RES" <<'PY'
+import glob, sys
+import h5py, numpy as np
+rows = []
+for f in sorted(glob.glob(sys.argv[1] + "/dam_break_2d_*.hdf5")):
+    with h5py.File(f) as h:
+        rows.append((float(h["solver_data"].attrs["t"]), float(np.max(h["particles/fluid/arrays/x"][:])),
+                     int(h["solver_data"].attrs["count"])))
+np.savetxt(sys.argv[1] + "/front.csv", np.array(rows), delimiter=",", header="t,x_max,step", comments="")
+PY
 done
 .venv/bin/warpsph run cases/dam_break.toml --out "$OUT/warpsph_$RES" --overwrite --quiet --no-vtk \
   --set dx=$(python3 -c "print(0.146 / $RES)") --set t_end=0.2587941

@@ -32,7 +32,7 @@ from .render import Layout, draw_frame, interface_contours, phase_colours, pyplo
 ERROR_LABELS = {"couette_linf": "L∞ / V", "velocity_linf_rel": "L∞ / U", "velocity_l1_rel": "L1 / U", "err_y_c_3": "y_c(3)",
                 "err_v_max": "v_c,max", "err_c_min": "c_min", "err_v_max1": "first v_c max", "err_omega": "ω",
                 "err_gamma": "γ", "err_jump": "Laplace jump", "err_front_T1": "front at T = 1 (MPS)",
-                "err_front_T2": "front at T = 2 (MPS)"}
+                "err_front_T2": "front at T = 2 (MPS)", "p_bottom_err": "bottom pressure"}
 
 
 def _hysing_case_among(runs) -> int | None:
