@@ -1,5 +1,5 @@
 """Slow physics validations (`make validate`): the benchmark cases against their references at the resolutions of
-docs/validation.md's tables (TC1 at 1/40 and 1/80, the rest at one dx each).
+docs/validation.md's tables (TC1 at 1/40 and 1/80, the dam break at L/50 and L/100, the rest at one dx each).
 
 Bounds are the acceptance bounds of docs/validation.md (set for dx = 1/80) or come from its convergence tables. TC1 runs
 at 1/40 and 1/80 with its case's h = 1.3 dx, so that the errors must also fall; TC2 runs at 1/40, where the case (h = dx)
@@ -73,3 +73,32 @@ def test_taylor_green_100_across():
     m, _ = _series("taylor_green.toml", ["dx=0.01"])
     e = decay_scores(m)
     assert e["l1_max"] <= 0.005 and abs(e["decay_err"]) <= 0.005, e
+
+
+@pytest.mark.slow
+def test_dam_break_converges_at_l50_and_l100():
+    """The dam break (water alone) at L/50 and L/100 to T = 3: the fronts at T = 1, 2, 3 within 1 % of each other and
+    within 5 % of Koshizuka & Oka's MPS run (the free-surface issue's acceptance). Measured (docs/validation.md): L/50
+    -1.03 / -0.10 / +0.23 %, L/100 -0.51 / +0.71 / +0.09 %; the two 0.53 / 0.81 / 0.14 % apart. About 6 minutes."""
+    from warpsph.reference.scores import dam_break_scores
+
+    fronts = []
+    for dx in ("0.00292", "0.00146"):
+        m, _ = _series("dam_break.toml", [f"dx={dx}", "t_end=0.2587941"])
+        s = dam_break_scores(m["t"], m["front_x"], 0.146, 9.81)
+        assert all(abs(s[f"err_front_T{k}"]) < 0.05 for k in (1, 2, 3)), s
+        fronts.append(s)
+    for k in (1, 2, 3):
+        assert fronts[1][f"front_T{k}"] == pytest.approx(fronts[0][f"front_T{k}"], rel=0.01), fronts
+
+
+@pytest.mark.slow
+def test_standing_wave_frequency_dx001():
+    """The first sloshing mode at dx = 0.01 over three periods: omega within 2 % of linear theory (measured +0.16 %)."""
+    import numpy as np
+
+    from warpsph.reference.scores import wave_scores
+
+    m, _ = _series("standing_wave.toml", ["dx=0.01"])
+    s = wave_scores(m["t"], m["surface_left"], m["surface_right"], 9.81, np.pi, 0.5, 1e-3)
+    assert abs(s["err_omega"]) < 0.02, s

@@ -168,9 +168,8 @@ def fill_rows_kernel(free_surface: bool):
                 lap_wall += prm.wall_volume * (2.0 / rho_i) * (-jump) * f
         # the density-invariance term (Asai et al. 2012): rho_a / rho0_a = Theta_a * cell (m_a = rho0_a * cell)
         error = (1.0 - theta[i] * prm.wall_volume) / (h * h)
-        if wp.static(free_surface):
-            if near[i] != 0:
-                error = 0.0  # a support the free surface truncates: its number density is low without any expansion
+        if wp.static(free_surface):  # a support the free surface truncates: its number density is low without expansion
+            error = wp.where(near[i] != 0, 0.0, error)
         rhs = -vol_i * wp.float64(div_i / h - lap_wall + alpha * error)
         if wp.static(free_surface):
             rhs += known
