@@ -5,6 +5,9 @@
 #   bash benchmarks/gpu.sh tests            # the CUDA tests (pytest -m cuda) and the device-parametrised PPE tests
 #   bash benchmarks/gpu.sh sweeps           # the finest points of docs/validation.md's tables, side by side on the card
 #   bash benchmarks/gpu.sh bench            # benchmarks/bench_step.py's table of ms per step (TC1 box, PPE to 1e-6)
+#   bash benchmarks/gpu.sh compile          # a first run's kernel compilation on a fresh cache, and after warpsph info --build
+#   bash benchmarks/gpu.sh profile          # where TC1 1/160's time goes (benchmarks/time_to_solution.py), to t = 0.6
+#   bash benchmarks/gpu.sh share            # eight TC1 points at 1/40 (a seed ensemble) sharing the card, against one at a time
 #   bash benchmarks/gpu.sh freesurface      # the dam break at L/dx = 100 to T = 8 (its time to solution), and
 #                                           # benchmarks/free_surface.py (water alone against water + air) on the card
 #
@@ -53,6 +56,47 @@ for part in "$@"; do
       "$PY" benchmarks/bench_step.py --devices cuda:0 --sizes 50000,250000,1000000,4000000 --steps 8 \
         --set solver.ppe_tol=1e-6 --csv "$OUT/bench_step.csv" 2>&1 | tee "$OUT/bench.log" | tail -5
       ;;
+    compile)
+      first() {  # first LABEL: a short TC1 1/160 run; its wall time with start-up
+        local t0=$(date +%s%N)
+        "$PY" -m warpsph run cases/bubble_hysing_tc1.toml --out "$WORK/compile" --overwrite --device cuda --set dx=1/160 \
+          --set t_end=0.005 --no-vtk --quiet
+        echo "$1: $(( ($(date +%s%N) - t0) / 1000000 )) ms"
+      }
+      export WARP_CACHE_PATH="$WORK/cache_cold"
+      rm -rf "$WARP_CACHE_PATH"
+      first "first run, empty kernel cache" | tee "$OUT/compile.log"
+      first "second run, cache filled" | tee -a "$OUT/compile.log"
+      rm -rf "$WARP_CACHE_PATH"
+      t0=$(date +%s%N)
+      "$PY" -m warpsph info --build --device cuda 2>&1 | tail -4 | tee -a "$OUT/compile.log"
+      echo "warpsph info --build, empty cache: $(( ($(date +%s%N) - t0) / 1000000 )) ms" | tee -a "$OUT/compile.log"
+      first "first run after warpsph info --build" | tee -a "$OUT/compile.log"
+      unset WARP_CACHE_PATH
+      ;;
+    profile)
+      for patch in ${PATCHES:-none}; do  # PATCHES="none warpsph.ppe.system.REBUILD_EVERY=400": trials of fixed choices
+        extra=()
+        [[ $patch == none ]] || extra=(--patch "$patch")
+        "$PY" benchmarks/time_to_solution.py cases/bubble_hysing_tc1.toml --device cuda --set dx=1/160 --set t_end=0.6 \
+          ${PROFILE_SETS:-} "${extra[@]}" --label "$patch" --csv "$OUT/time_to_solution.csv" ${PLAIN:---no-plain} \
+          > "$OUT/profile_${patch//[^A-Za-z0-9]/_}.log" 2>&1
+        tail -30 "$OUT/profile_${patch//[^A-Za-z0-9]/_}.log" | grep -E "label|wall|_s:|launches|reads|done"
+      done
+      ;;
+    share)
+      for workers in ${SHARE_WORKERS:-1 default}; do
+        extra=()
+        [[ $workers == default ]] || extra=(--workers "$workers")
+        rm -rf "$WORK/share_$workers"
+        t0=$(date +%s%N)
+        "$PY" -m warpsph sweep cases/bubble_hysing_tc1.toml --out "$WORK/share_$workers" --device cuda --set dx=1/40 \
+          --set t_end=${SHARE_T_END:-1.0} --set jitter=0.001 --grid seed=1,2,3,4,5,6,7,8 "${extra[@]}" > "$OUT/share_$workers.log" 2>&1
+        ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+        echo "8 points, workers $workers: $ms ms, $(( 8 * 3600000 / ms )) points per hour; $(grep -o '[0-9]* points, [0-9]* at a time' "$OUT/share_$workers.log")"
+        cp "$WORK/share_$workers/sweep.csv" "$OUT/share_$workers.csv" 2>/dev/null
+      done | tee "$OUT/share.log"
+      ;;
     freesurface)
       t0=$(date +%s)
       "$PY" -m warpsph run cases/dam_break.toml --out "$WORK/dam_break_T8" --overwrite --device cuda --set dx=0.00146 \
@@ -64,7 +108,7 @@ for part in "$@"; do
         --figure "$OUT/dam_break_models.png" 2>&1 | tee "$OUT/free_surface.log" | tail -4
       ;;
     *)
-      echo "unknown part $part (tests, sweeps, bench, freesurface)" >&2
+      echo "unknown part $part (tests, sweeps, bench, compile, profile, share, freesurface)" >&2
       exit 2
       ;;
   esac

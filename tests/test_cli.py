@@ -11,8 +11,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_cli(*args, cwd=ROOT):
-    return subprocess.run([sys.executable, "-m", "warpsph", *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+def run_cli(*args, cwd=ROOT, env=None):
+    return subprocess.run([sys.executable, "-m", "warpsph", *args], capture_output=True, text=True, cwd=cwd, timeout=600,
+                          env=env)
 
 
 @pytest.fixture(scope="module")
@@ -101,6 +102,23 @@ def test_info():
     """warpsph info prints the versions and the devices."""
     r = run_cli("info")
     assert r.returncode == 0 and "warp" in r.stdout and "devices" in r.stdout
+
+
+def test_info_build(tmp_path):
+    """warpsph info --build runs the three build scenes on the CPU into the kernel cache it names; after it a free-surface
+    run compiles nothing (no module is added to the cache); an unknown device is a one-line error, exit 2."""
+    env = {**os.environ, "WARP_CACHE_PATH": str(tmp_path / "cache")}
+    r = subprocess.run([sys.executable, "-m", "warpsph", "info", "--build", "--device", "cpu"], capture_output=True,
+                       text=True, cwd=ROOT, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "build 3/3: free surface on cpu" in r.stderr and str(tmp_path / "cache") in r.stdout
+    built = sorted(p.name for p in (tmp_path / "cache").rglob("*"))
+    assert len(built) > 10
+    r = run_cli("run", "cases/tank_at_rest.toml", "--out", str(tmp_path / "tank"), "--set", "t_end=0.002", "--no-vtk", env=env)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in (tmp_path / "cache").rglob("*")) == built
+    r = run_cli("info", "--build", "--device", "tpu")
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "--device tpu" in r.stderr.strip().splitlines()[-1]
 
 
 def test_provenance_marks_uncommitted_changes(tmp_path):

@@ -1,4 +1,4 @@
-"""warpsph sweep: a 2 x 2 Couette sweep on a Dask LocalCluster writes sweep.csv and the chart; a rerun skips finished points."""
+"""warpsph sweep: a 2 x 2 Couette sweep, two points at a time, writes sweep.csv and the chart; a rerun skips finished points."""
 
 import csv
 import subprocess
@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-pytest.importorskip("dask.distributed")
 
 
 def _sweep(out):
@@ -17,12 +16,12 @@ def _sweep(out):
                           capture_output=True, text=True, cwd=ROOT, timeout=900)
 
 
-def test_sweep_local_cluster(tmp_path):
-    """Four points run on a LocalCluster; sweep.csv has one ok row per point with errors; plot draws the chart; rerun skips."""
+def test_sweep_points_at_once(tmp_path):
+    """Four points run two at a time; sweep.csv has one ok row per point with errors; plot draws the chart; rerun skips."""
     out = tmp_path / "sw"
     r = _sweep(out)
     assert r.returncode == 0, r.stderr
-    assert "LocalCluster" in r.stderr or "processes=" in r.stderr
+    assert "4 points, 2 at a time on cpu" in r.stderr
     rows = list(csv.DictReader(open(out / "sweep.csv")))
     assert len(rows) == 4 and all(row["status"] == "ok" for row in rows)
     assert all(float(row["couette_linf"]) > 0 and int(row["particles"]) > 0 for row in rows)

@@ -23,7 +23,8 @@ from .output.folder import RunWriter
 from .output.progress import Progress
 from .post.plot import plot_compare, plot_run
 from .post.render import render_run
-from .simulation import Simulation
+from .build import build_kernels
+from .simulation import Simulation, resolve_device
 from .sweep import EXIT_WITH_PARENT, sweep
 from .version import __version__
 
@@ -71,7 +72,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--png", action="store_true", help="render PNG images of the frames at the end (pyvista, off-screen)")
     r.add_argument("--png-every", type=int, default=1, help="with --png: every K-th frame (and the last)")
     r.add_argument("--quiet", action="store_true", help="print nothing but errors (run.log still gets everything)")
-    sub.add_parser("info", help="versions and the devices Warp sees", description="Print versions and devices.")
+    inf = sub.add_parser("info", help="versions and the devices Warp sees", description="Print versions and devices.")
+    inf.add_argument("--build", action="store_true", help="compile every kernel for the devices (into Warp's kernel cache), "
+                                                          "so that the first run starts at once")
+    inf.add_argument("--device", action="append", default=None, help="with --build: cpu, cuda or cuda:N (repeatable; "
+                                                                     "default: every device Warp sees)")
     rd = sub.add_parser("render", help="pictures and a movie of a run folder",
                         description="Render PNG pictures of a run's VTK frames (off-screen), and an animated GIF and an MP4 of them.")
     rd.add_argument("run_dir")
@@ -87,8 +92,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a case key for every point (repeatable): a grid key of one value, so it names the point folders")
     sw.add_argument("--device", default="cpu")
-    sw.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a LocalCluster)")
-    sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores, or GPUs for CUDA)")
+    sw.add_argument("--scheduler", default=None, help="address of a Dask scheduler to run the points on (default: here)")
+    sw.add_argument("--workers", type=int, default=None, help="points at once here (default: one per core; on CUDA as many per GPU as are small enough to share it)")
     pl = sub.add_parser("plot", help="metric curves against reference data",
                         description="Plot a run's metrics against the case's reference data; a sweep folder gets the "
                                     "speed-accuracy and convergence chart; several run folders are overlaid in one plot.")
@@ -245,6 +250,14 @@ def cmd_info(args) -> int:
     except Exception:
         print("pyvista not available")
     print("devices: " + ", ".join(str(d) for d in wp.get_devices()))
+    if args.build:
+        try:
+            devices = [resolve_device(d) for d in (args.device or [str(d) for d in wp.get_devices()])]
+        except ValueError as e:
+            print(f"warpsph: error: {e}", file=sys.stderr)
+            return EXIT_USAGE
+        print(f"kernels compiled for {', '.join(devices)} in {build_kernels(devices):.1f} s (Warp's cache: "
+              f"{wp.config.kernel_cache_dir})")
     return EXIT_OK
 
 

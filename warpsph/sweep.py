@@ -1,13 +1,12 @@
-"""Parameter sweeps and convergence studies on Dask: ``warpsph sweep CASE --out DIR --grid key=v1,v2 ...``.
+"""Parameter sweeps and convergence studies: ``warpsph sweep CASE --out DIR --grid key=v1,v2 ...``.
 
 Every point of the Cartesian product of the ``--grid`` values is an ordinary run (``warpsph run``
 in its own process, so it is validated, resumable and writes the usual run folder) in
-``DIR/<key>=<value>_...``. Points go to a Dask ``distributed`` cluster: a LocalCluster of processes
-sized to the machine by default (one single-threaded worker per core for CPU points, one per GPU for
-CUDA points), or the cluster at ``--scheduler ADDRESS``. Without Dask installed the points run one
-after another in this process (and the sweep says so). A finished point (its ``final.npz`` exists)
+``DIR/<key>=<value>_...``. Points run on this machine several at once (``--workers``; by default one per
+core for CPU points, and for CUDA points as many per GPU as share it well: ``local_workers``), or on the
+Dask ``distributed`` cluster at ``--scheduler ADDRESS``. A finished point (its ``final.npz`` exists)
 is skipped; a failed point is recorded with its error and does not stop the others, and the sweep then exits 3 naming
-the failed points. A point whose worker dies (the sweep killed) stops as after Ctrl-C and resumes in the next sweep
+the failed points. A point whose sweep dies (killed) stops as after Ctrl-C and resumes in the next sweep
 (``cli._exit_with_parent``). Points run off
 the CPU get ``_device=<device>`` in their folder name, and rows already in ``DIR/sweep.csv`` for points
 not in this invocation are kept: running the same grid with ``--device cpu`` and then ``--device cuda``
@@ -27,6 +26,7 @@ import re
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -207,26 +207,38 @@ def _final_info(run_dir: Path) -> dict:
             "device_name": prov.get("device_name", prov.get("device", "")), "date": str(prov.get("started", ""))[:10]}
 
 
-def make_client(scheduler: str | None, workers: int | None, device: str):
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        return None
-    if scheduler:
-        return Client(scheduler)
-    if device.startswith("cuda"):
-        import warp as wp
+# a GPU runs several points at once while they are small: a small 2D point is bound by its host's launches and reads,
+# not by the card, so points share a card up to SHARE_PARTICLES particles in all (and one host core each)
+SHARE_PARTICLES = 400_000
 
-        n = workers or max(1, wp.get_cuda_device_count())
-    else:
-        n = workers or max(1, (os.cpu_count() or 1))
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-    return Client(cluster)
+
+def point_particles(case: str, params: dict) -> int:
+    """About how many particles a point has (fluid and walls: its box over dx squared, three wall layers around)."""
+    c = load_case(case, [f"{k}={_toml(v)}" for k, v in params.items()])
+    (x0, y0), (x1, y1) = c.domain.lower, c.domain.upper
+    pad = 0.0 if all(c.domain.periodic) else 6.0 * c.dx
+    return max(1, round((x1 - x0 + pad) * (y1 - y0 + pad) / (c.dx * c.dx)))
+
+
+def local_workers(case: str, points: list[dict], device: str, workers: int | None) -> int:
+    """How many points run at once here: --workers, else one per core on the CPU, and on CUDA as many per GPU as fit in
+    SHARE_PARTICLES (the largest point's count), at most the cores per GPU."""
+    if workers:
+        return workers
+    cores = max(1, os.cpu_count() or 1)
+    if not device.startswith("cuda"):
+        return cores
+    import warp as wp
+
+    gpus = max(1, wp.get_cuda_device_count()) if device == "cuda" else 1
+    largest = max((point_particles(case, p) for p in points), default=1)
+    per_gpu = max(1, min(cores // gpus, SHARE_PARTICLES // largest))
+    return gpus * per_gpu
 
 
 def point_device(device: str, i: int) -> str:
-    """The device of the i-th point run on Dask: "cuda" spreads the points over the host's GPUs in turn (cuda:0, cuda:1,
-    ...; make_client starts one worker per GPU); any other name is used as given."""
+    """The device of the i-th point: "cuda" spreads the points over the host's GPUs in turn (cuda:0, cuda:1, ...); any
+    other name is used as given."""
     if device != "cuda":
         return device
     import warp as wp
@@ -260,20 +272,29 @@ def _points(case: str, grid_items: list[str], fixed_items: tuple[str, ...]) -> l
 
 
 def _run_points(case: str, todo: list[tuple[dict, Path]], device: str, scheduler: str | None, workers: int | None) -> list[dict]:
-    """Run the points on Dask (or one after another without it); a point that fails is recorded and the others go on."""
-    client = make_client(scheduler, workers, device)
-    if client is None:
-        log.info("sweep: dask is not installed (pip install 'warpsph[cluster]'); running %d points one after another", len(todo))
-        return [run_point(case, p, str(d), device) for p, d in todo]
-    log.info("sweep: %d points on %s", len(todo), client)
-    futs = [client.submit(run_point, case, p, str(d), point_device(device, i), pure=False) for i, (p, d) in enumerate(todo)]
+    """Run the points here, several at once (local_workers), or on the Dask cluster at ``scheduler``; a point that fails
+    is recorded and the others go on."""
+    if scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise SweepError("--scheduler: needs dask (pip install 'warpsph[cluster]')") from None
+        client = Client(scheduler)
+        log.info("sweep: %d points on %s", len(todo), client)
+        submit, done = (lambda i, p, d: client.submit(run_point, case, p, str(d), point_device(device, i), pure=False)), client.close
+    else:
+        n = min(len(todo), local_workers(case, [p for p, _ in todo], device, workers)) or 1
+        log.info("sweep: %d points, %d at a time on %s", len(todo), n, device)
+        pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="warpsph-point")  # each point is its own process
+        submit, done = (lambda i, p, d: pool.submit(run_point, case, p, str(d), point_device(device, i))), pool.shutdown
+    futs = [submit(i, p, d) for i, (p, d) in enumerate(todo)]
     records = []
     for (p, d), fut in zip(todo, futs):
         try:
             records.append(fut.result())
         except Exception as e:  # a worker died: record it, go on
             records.append({"params": p, "out": str(d), "device": device, "returncode": -1, "wall_s": float("nan"), "error": str(e)})
-    client.close()
+    done()
     return records
 
 
