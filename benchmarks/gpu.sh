@@ -7,6 +7,9 @@
 #   bash benchmarks/gpu.sh bench            # benchmarks/bench_step.py's table of ms per step (TC1 box, PPE to 1e-6)
 #   bash benchmarks/gpu.sh compile          # a first run's kernel compilation on a fresh cache, and after warpsph info --build
 #   bash benchmarks/gpu.sh profile          # where TC1 1/160's time goes (benchmarks/time_to_solution.py), to t = 0.6
+#   bash benchmarks/gpu.sh solution         # time to solution: TC1 1/160, RT dx = 0.005, TC2 1/80 (RUNS="tc1 rt tc2"), each
+#                                           # alone on the card; CODE=DIR: the checkout at DIR (a baseline), run from there
+#   bash benchmarks/gpu.sh memory           # bytes per particle on the card (benchmarks/memory.py); MEM_RUN=N: N for 100 steps
 #   bash benchmarks/gpu.sh share            # eight TC1 points at 1/40 (a seed ensemble) sharing the card, against one at a time
 #   bash benchmarks/gpu.sh freesurface      # the dam break at L/dx = 100 to T = 8 (its time to solution), and
 #                                           # benchmarks/free_surface.py (water alone against water + air) on the card
@@ -84,6 +87,24 @@ for part in "$@"; do
         tail -30 "$OUT/profile_${patch//[^A-Za-z0-9]/_}.log" | grep -E "label|wall|_s:|launches|reads|done"
       done
       ;;
+    solution)
+      declare -A RUN_CASE=([tc1]="cases/bubble_hysing_tc1.toml --set dx=1/160" [rt]="cases/rayleigh_taylor.toml --set dx=0.005"
+                           [tc2]="cases/bubble_hysing_tc2.toml --set dx=1/80")
+      tag=${CODE:+base}
+      for name in ${RUNS:-tc1 rt tc2}; do  # a short run first: the kernels compiled before the one timed
+        (cd "${CODE:-.}" && "$PY" -m warpsph run ${RUN_CASE[$name]} --out "$WORK/warm_$name" --overwrite --device cuda \
+          --set t_end=0.001 --no-vtk --quiet > /dev/null 2>&1)
+      done
+      for name in ${RUNS:-tc1 rt tc2}; do
+        (cd "${CODE:-.}" && "$PY" -m warpsph run ${RUN_CASE[$name]} --out "$WORK/solution_$name${tag:+_$tag}" \
+          --overwrite --device cuda --no-vtk --quiet > /dev/null 2>&1)
+        echo "$name${tag:+ ($tag)}: $(grep -h 'done:' "$WORK/solution_$name${tag:+_$tag}/run.log" | tail -1 | sed 's/.*done: //')"
+      done | tee -a "$OUT/solution.log"
+      ;;
+    memory)
+      "$PY" benchmarks/memory.py --device cuda:0 --sizes ${MEM_SIZES:-250000,1000000,4000000} --run ${MEM_RUN:-0} \
+        --csv "$OUT/memory.csv" 2>&1 | grep -v "does not divide" | tee "$OUT/memory.log"
+      ;;
     share)
       for workers in ${SHARE_WORKERS:-1 default}; do
         extra=()
@@ -108,7 +129,7 @@ for part in "$@"; do
         --figure "$OUT/dam_break_models.png" 2>&1 | tee "$OUT/free_surface.log" | tail -4
       ;;
     *)
-      echo "unknown part $part (tests, sweeps, bench, compile, profile, share, freesurface)" >&2
+      echo "unknown part $part (tests, sweeps, bench, compile, profile, solution, memory, share, freesurface)" >&2
       exit 2
       ;;
   esac

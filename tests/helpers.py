@@ -40,12 +40,12 @@ def couette_case(dx=0.05, **over):
 
 
 def resumed_and_uninterrupted(case, t_checkpoint: float, t_end: float, device: str = "cpu"):
-    """(a, b, ck), for checking that a resume repeats a run: a runs to t_end and starts its solvers afresh at t_checkpoint,
-    as a checkpoint does; b restores a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end."""
+    """(a, b, ck), for checking that a resume repeats a run: a runs to t_end and does at t_checkpoint what a checkpoint
+    does; b restores a's checkpoint ck of t_checkpoint, as --resume does, and runs to t_end."""
     a = Simulation(case, device=device)
     a.advance_to(t_checkpoint)
     ck = {k: np.array(v, copy=True) for k, v in a.checkpoint_arrays().items()}  # on the CPU .numpy() is a view
-    a.reset_solvers()
+    a.after_checkpoint()
     a.advance_to(t_end)
     b = Simulation(case, device=device)
     b.restore_checkpoint(ck)

@@ -107,3 +107,30 @@ def test_cuda_free_surface_on_the_device_ppe():
     fronts = [dam_break_scores(m["t"], m["front_x"], 0.146, 9.81) for m, _ in (metric_series(c, d) for d in ("cpu", "cuda:0"))]
     for k in ("front_T1", "front_T2"):
         assert fronts[1][k] == pytest.approx(fronts[0][k], rel=0.01), fronts
+
+
+def test_cuda_step_replays_its_graphs():
+    """On CUDA the stages before and after the PPE run from captured graphs (replay.py), replayed every step with their
+    per-step scalars in device arrays; the run equals the profiled one, whose stages are launched one by one."""
+    case = load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"])
+    a = Simulation(case, "cuda:0")
+    a.advance_to(0.05)
+    assert a.scheme.before_ppe.graph is not None and a.scheme.after_ppe.graph is not None
+    b = Simulation(case, "cuda:0", profile=True)
+    b.advance_to(0.05)
+    assert b.scheme.before_ppe.graph is None and a.steps == b.steps
+    fa, fb = a.fields(), b.fields()
+    for k in ("x", "v", "p"):
+        assert _rel(fa[k], fb[k]) <= 1e-6, k
+
+
+def test_cuda_checkpoint_keeps_the_hierarchy():
+    """A checkpoint on CUDA carries the device PPE's hierarchy (no rebuild in the run that goes on), and the resumed run
+    restores it: both end where they would have without the checkpoint, to the device's repeatability."""
+    case = load_case(CASES / "bubble_hysing_tc1.toml", ["dx=0.05"])
+    a, b, ck = resumed_and_uninterrupted(case, 0.05, 0.1, device="cuda:0")
+    assert "ppe_n" in ck and len(ck["ppe_n"]) >= 2
+    assert a.scheme.pressure.amg is not None and b.scheme.pressure.amg is not None
+    fa, fb = a.fields(), b.fields()
+    for k in ("x", "v", "p"):
+        assert _rel(fa[k], fb[k]) <= 1e-6, k

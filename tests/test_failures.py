@@ -177,14 +177,18 @@ def test_a_sweep_point_stops_when_its_parent_dies(tmp_path):
     assert "is gone: stopping" in log and "interrupted at t = " in log, log[-2000:]
 
 
-def test_resume_is_bit_exact_in_process():
-    """A checkpoint starts the PPE's hierarchy afresh in the uninterrupted run as a resume does, so a run restored from its
-    checkpoint and the run that went on agree bit for bit (the Taylor-Green vortex, off the lattice)."""
+@pytest.mark.parametrize("backend", ["host", "device"])
+def test_resume_is_bit_exact_in_process(backend):
+    """A run restored from its checkpoint and the run that went on agree bit for bit (the Taylor-Green vortex, off the
+    lattice): the host's solver starts a fresh hierarchy at a checkpoint as a resume does; the device's solver (here on the
+    CPU) hands its hierarchy to the checkpoint and keeps it, and the resume restores it."""
     from warpsph.case.load import load_case
 
     from helpers import resumed_and_uninterrupted
 
-    a, b, _ = resumed_and_uninterrupted(load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6"]), 0.05, 0.1)
+    case = load_case(ROOT / "cases/taylor_green.toml", ["dx=0.04", "solver.ppe_tol=1e-6", f"solver.ppe_backend={backend!r}"])
+    a, b, ck = resumed_and_uninterrupted(case, 0.05, 0.1)
+    assert ("ppe_n" in ck) == (backend == "device") and (backend == "host" or len(ck["ppe_n"]) >= 2)
     fa, fb = a.fields(), b.fields()
     for k in ("x", "v", "p"):
         assert np.array_equal(fa[k], fb[k]), k

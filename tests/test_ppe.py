@@ -97,7 +97,8 @@ def test_solve_reaches_tolerance_and_projects(device):
     div0 = divergence(sim, sim.scheme.v_star)
     rep = solve_ppe(sim)
     assert rep.converged and rep.residual <= sim.case.solver.ppe_tol
-    sim.scheme.correct_velocities(0.0)
+    sim.scheme.keep.fill_(0.0)
+    sim.scheme.correct_velocities()
     div1 = divergence(sim, sim.scheme.v_new)
     inner = _interior(x, 3.5 * sim.case.h)
     r0 = np.sqrt(np.mean(div0[inner] ** 2))
@@ -453,7 +454,8 @@ def test_reprojection_correction_takes_gamma_with_moving_walls():
         sim.scheme.v_star.assign(u)
         assemble_ppe(sim, 0.0, keep)
         solve_ppe(sim)
-        sim.scheme.correct_velocities(keep)
+        sim.scheme.keep.fill_(keep)
+        sim.scheme.correct_velocities()
         change[keep] = sim.scheme.v_new.numpy()[:nf] - u[:nf]
     assert np.abs(change[0.0]).max() > 0.1  # the seed's projection changes this field
     assert np.allclose(change[0.75], 0.25 * change[0.0], rtol=1e-3, atol=1e-4 * np.abs(change[0.0]).max())

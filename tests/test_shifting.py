@@ -18,7 +18,8 @@ def _shift(sim, u_max=1.0, dt=0.01):
     x0 = s.state.x.numpy().copy()
     v0 = s.state.v.numpy().copy()
     s.refresh()
-    s.shift(u_max, dt)
+    s.set_shift(u_max, dt)
+    s.shift()
     dr = s.shifting.dr.numpy()[:nf].astype(float)
     s.state.x.assign(x0)
     s.state.v.assign(v0)
@@ -65,7 +66,8 @@ def test_shifting_orders_a_disordered_box(device):
     s0, c0 = spread_and_closest()
     for _ in range(40):
         s.refresh()
-        s.shift(1.0, 0.01)
+        s.set_shift(1.0, 0.01)
+        s.shift()
     s1, c1 = spread_and_closest()
     assert s1 < 0.5 * s0
     assert c1 > c0

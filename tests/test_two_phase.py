@@ -76,7 +76,8 @@ def test_shifting_keeps_the_interface(device):
     sim.advance_to(0.005)
     _, _, rel = _interface(sim)
     x0 = sim.state.x.numpy()[:nf].copy()
-    sim.scheme.shift(sim.u_max, 0.005)
+    sim.scheme.set_shift(sim.u_max, 0.005)
+    sim.scheme.shift()
     dr = sim.state.x.numpy()[:nf] - x0
     assert rel.sum() > 50 and np.abs(dr).max() > 0.0
     assert np.abs(dr[rel, 1]).max() < 0.05 * 0.02

@@ -32,6 +32,7 @@ from .case.schema import Case, body_acceleration, csf_balanced, free_surface, gr
 from .ppe.assemble import PPEAssembler
 from .ppe.device import DevicePressureSolver
 from .ppe.host import HostPressureSolver
+from .replay import Replay
 from .sph.density import compute_density
 from .sph.free_surface import FreeSurface
 from .sph.neighbors import NeighborList
@@ -104,6 +105,7 @@ class Scheme:
         self.v_new = wp.zeros(nf, dtype=wp.vec2, device=device)
         self.accel = wp.zeros(nf, dtype=wp.vec2, device=device)  # the CSF acceleration (0 without surface tension)
         self.dt = wp.zeros(1, dtype=float, device=device)
+        self.keep = wp.zeros(1, dtype=float, device=device)  # the projection's keep = 1 - gamma (ppe_shares)
         self.neighbors = NeighborList(n, nf, self.params, device)
         self.alpha = case.solver.density_relaxation  # resolved when the case loaded
         # (rho0, g_w): the part rho0 g_w . x the PPE leaves out under the hydrostatic split; (0, (0, 0)) otherwise
@@ -128,8 +130,12 @@ class Scheme:
         self.shifting = (Shifting(case.shifting.coefficient, nf, device, self.free is not None) if case.shifting.enabled
                          else None)
         self.shift = self._shift if self.shifting is not None else _no_stage
+        self.set_shift = self.shifting.set_step if self.shifting is not None else _no_stage
         self.correct_kernel = correct_velocity_kernel(self.free is not None)
         self.pressure = self._pressure_solver()
+        graphs = not profile  # profiling times each stage, eagerly
+        self.before_ppe = Replay(self._before_ppe, device, "steps 3-5", graphs)
+        self.after_ppe = Replay(self._after_ppe, device, "steps 8-10", graphs)
 
     def _pressure_solver(self):
         s, nf, cuda = self.case.solver, self.state.fluid_count, self.device.startswith("cuda")
@@ -143,13 +149,30 @@ class Scheme:
     # ---------------------------------------------------------------------------------------------
     def step(self, dt: float, gamma: float, u_max: float, dt_limit: str = "") -> StepReport:
         """One step of size dt; gamma: its share of the default coefficients' step (Simulation.step_fraction); u_max: the
-        fastest fluid speed before it (the shift's alpha, Xu 2009)."""
+        fastest fluid speed before it (the shift's alpha, Xu 2009). The stages between the neighbour list and the PPE, and
+        those after the PPE, run as two graphs on CUDA (replay.py): their per-step scalars are set in device arrays first."""
         tm = self.timer
+        alpha, keep = self.ppe_shares(gamma)
         self.dt.fill_(dt)
+        self.keep.fill_(keep)
+        self.set_shift(u_max, dt)
         with tm("predict_position"):
             self.predict_positions()  # 1
         with tm("neighbors"):
             self.neighbors.build(self.state.x, self.params)  # 2
+        key = (self.neighbors.nbr.ptr,)  # the one array of the graphs that a step may reallocate
+        self.before_ppe.run(key)  # 3-5
+        with tm("ppe_assemble"):
+            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.surface, self.near,
+                                             self.p_dirichlet, self.neighbors, self.params, self.dt, alpha, keep)  # 6
+        with tm("ppe_solve"):
+            rep = self.pressure.solve(system, self.theta, self.state.p)  # 7
+        self.after_ppe.run(key)  # 8-10
+        return StepReport(dt, dt_limit, rep.iterations, rep.residual, rep.converged, rep.rebuilt, tm.last())
+
+    def _before_ppe(self) -> None:
+        """Steps 3-5: number density, the free surface, the CSF and the predictor, at r*."""
+        tm = self.timer
         with tm("density"):
             self.update_density()  # 3
             self.detect_surface()  # 3b
@@ -158,19 +181,16 @@ class Scheme:
         with tm("predict_velocity"):
             self.velocity_gradient()
             self.predict_velocities()  # 5
-        alpha, keep = self.ppe_shares(gamma)
-        with tm("ppe_assemble"):
-            system = self.assembler.assemble(self.state, self.theta, self.v_star, self.x_old, self.surface, self.near,
-                                             self.p_dirichlet, self.neighbors, self.params, self.dt, alpha, keep)  # 6
-        with tm("ppe_solve"):
-            rep = self.pressure.solve(system, self.theta, self.state.p)  # 7
+
+    def _after_ppe(self) -> None:
+        """Steps 8-10: the correction, the positions and the shift."""
+        tm = self.timer
         with tm("correct"):
-            self.correct_velocities(keep)  # 8
+            self.correct_velocities()  # 8
         with tm("advance"):
             self.advance_positions()  # 9
         with tm("shift"):
-            self.shift(u_max, dt)  # 10
-        return StepReport(dt, dt_limit, rep.iterations, rep.residual, rep.converged, rep.rebuilt, tm.last())
+            self.shift()  # 10
 
     def ppe_shares(self, gamma: float) -> tuple[float, float]:
         """(alpha_dt, keep) of a step of share gamma of the default coefficients' step (ppe/assemble.py).
@@ -214,10 +234,10 @@ class Scheme:
                           self.grad_v, nl.start, nl.nbr, self.params, self.dt],
                   outputs=[self.v_star], device=self.device)
 
-    def correct_velocities(self, keep: float) -> None:
+    def correct_velocities(self) -> None:
         s, nl = self.state, self.neighbors
         wp.launch(self.correct_kernel, dim=s.fluid_count,
-                  inputs=[s.x, self.v_star, s.v, float(keep), s.p, self.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall,
+                  inputs=[s.x, self.v_star, s.v, self.keep, s.p, self.theta, s.rho, s.tag, s.n_wall, s.corner, s.v_wall,
                           self.surface, nl.start, nl.nbr, self.params, self.dt],
                   outputs=[self.v_new], device=self.device)
 
@@ -226,8 +246,8 @@ class Scheme:
         wp.launch(advance_position, dim=s.fluid_count, inputs=[self.x_old, s.v, self.v_new, self.params, self.dt],
                   outputs=[s.x, s.v], device=self.device)
 
-    def _shift(self, u_max: float, dt: float) -> None:
-        self.shifting.apply(self.state, self.theta, self.surface, self.inward, self.neighbors, self.params, u_max, dt)
+    def _shift(self) -> None:
+        self.shifting.apply(self.state, self.theta, self.surface, self.inward, self.neighbors, self.params)
 
     # ---- outside the step ----------------------------------------------------------------------
     def refresh(self) -> None:
@@ -251,10 +271,10 @@ class Scheme:
             f["p"][:nf] += rho0 * ((x - (0.0 if self.free is not None else x.mean(axis=0))) @ np.array(gw))
         return f
 
-    def reset_solvers(self) -> None:
-        """Start the PPE's hierarchy afresh (its warm start stays): at each checkpoint and at a resume from one, so that a
-        resumed run takes the same steps as the uninterrupted one."""
-        self.pressure.reset()
+    def after_checkpoint(self) -> None:
+        """What the PPE solver does at a checkpoint so that a run resumed from it takes the same steps as this one: the
+        host's starts a fresh hierarchy; the device's hands its hierarchy to the checkpoint (checkpoint_state) and keeps it."""
+        self.pressure.at_checkpoint()
 
 
 class PhaseTimer:

@@ -221,7 +221,7 @@ class Simulation:
     def checkpoint_arrays(self) -> dict[str, np.ndarray]:
         s = self.scheme.state
         return {"x": s.x.numpy(), "v": s.v.numpy(), "p": s.p.numpy(), "rho": s.rho.numpy(),
-                "p_host": self.scheme.pressure.warm_start(), "t": np.float64(self.t), "steps": np.int64(self.steps),
+                **self.scheme.pressure.checkpoint_state(), "t": np.float64(self.t), "steps": np.int64(self.steps),
                 "u_max": np.float64(self.u_max), "fluid_count": np.int64(s.fluid_count), "wall_s": np.float64(self.wall_elapsed())}
 
     def restore_checkpoint(self, data) -> None:
@@ -234,16 +234,15 @@ class Simulation:
         sch.x_old.assign(np.asarray(data["x"])[: s.fluid_count])
         s.p.assign(data["p"])
         s.rho.assign(data["rho"])
-        sch.pressure.set_warm_start(np.array(data["p_host"], dtype=np.float64))
+        sch.pressure.restore_state(data)
         self.t = float(data["t"])
         self.steps = int(data["steps"])
         self.u_max = float(data["u_max"])
         self.wall_before = float(data["wall_s"]) if "wall_s" in data else 0.0
-        self.reset_solvers()
 
-    def reset_solvers(self) -> None:
-        """Start the PPE's hierarchy afresh (done at each checkpoint and at a resume from one: the same steps follow)."""
-        self.scheme.reset_solvers()
+    def after_checkpoint(self) -> None:
+        """The PPE solver's part of a checkpoint (Scheme.after_checkpoint): a resumed run repeats this one's steps."""
+        self.scheme.after_checkpoint()
 
 
 def load_case(path, overrides=None, device: str | None = "cpu") -> Simulation:

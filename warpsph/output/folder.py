@@ -293,7 +293,7 @@ class RunWriter:
         path = self.out / "checkpoints" / f"ckpt_{sim.steps:09d}.npz"
         atomic_save_npz(path, **sim.checkpoint_arrays(), n_frames=len(self.frames), n_rows=len(self.rows))
         self.last_checkpoint_t = sim.t
-        sim.reset_solvers()  # the resumed run starts with fresh hierarchies and warm starts too: same numbers
+        sim.after_checkpoint()  # the resumed run starts from what the checkpoint holds: the same numbers follow
         old = sorted((self.out / "checkpoints").glob("ckpt_*.npz"))[:-2]
         for f in old:
             f.unlink()

@@ -24,7 +24,6 @@ that with a warning.
 
 from __future__ import annotations
 
-import gc
 import logging
 import time
 from dataclasses import dataclass
@@ -34,6 +33,7 @@ import pyamg
 import scipy.sparse as sp
 import warp as wp
 
+from ..replay import capture
 from .host import HostPressureSolver
 from .system import SolveReport, csr_from_system, needs_rebuild
 
@@ -314,19 +314,30 @@ class DeviceMatrix:
 
 
 class DeviceAMG:
-    """V-cycle on the device from a pyamg hierarchy built on the host; level 0's matrix is set by the caller."""
+    """V-cycle on the device from a pyamg hierarchy built on the host; level 0's matrix is set by the caller.
 
-    def __init__(self, A_host: sp.csr_matrix, device, fine: DeviceMatrix, omega: float = 0.6, sweeps: int = 2, max_coarse: int = 200):
+    ``coarse`` holds the host's copies of what the hierarchy is made of (the prolongators P_k and the operators A_k of the
+    levels below the fine one), so that a checkpoint can carry it and a resumed run continue with the same one."""
+
+    def __init__(self, A_host: sp.csr_matrix | None, device, fine: DeviceMatrix, omega: float = 0.6, sweeps: int = 2,
+                 max_coarse: int = 200, coarse: dict | None = None):
         self.device = device
-        ml = pyamg.ruge_stuben_solver(A_host, max_coarse=max_coarse)
+        if coarse is None:
+            ml = pyamg.ruge_stuben_solver(A_host, max_coarse=max_coarse)
+            # A: the coarse levels' operators (the fine one itself where it is the only level: the pseudo-inverse's)
+            coarse = {"n": np.array([lv.A.shape[0] for lv in ml.levels]),
+                      "A": [sp.csr_matrix(lv.A) for lv in ml.levels[1:]] or [sp.csr_matrix(A_host)],
+                      "P": [sp.csr_matrix(lv.P) for lv in ml.levels[:-1]]}
+        self.coarse = coarse
+        sizes = [int(n) for n in coarse["n"]]
         self.levels = []
-        for k, lv in enumerate(ml.levels):
-            entry = {"A": fine if k == 0 else DeviceMatrix.from_scipy(lv.A, device), "n": lv.A.shape[0]}
-            if k < len(ml.levels) - 1:
-                entry["P"] = DeviceMatrix.from_scipy(lv.P, device)
-                entry["R"] = DeviceMatrix.from_scipy(lv.P.T.tocsr(), device)
+        for k, n in enumerate(sizes):
+            entry = {"A": fine if k == 0 else DeviceMatrix.from_scipy(coarse["A"][k - 1], device), "n": n}
+            if k < len(sizes) - 1:
+                entry["P"] = DeviceMatrix.from_scipy(coarse["P"][k], device)
+                entry["R"] = DeviceMatrix.from_scipy(coarse["P"][k].T.tocsr(), device)
             self.levels.append(entry)
-        self.coarse_pinv = wp.array(np.linalg.pinv(ml.levels[-1].A.toarray()), dtype=wp.float64, device=device)
+        self.coarse_pinv = wp.array(np.linalg.pinv(coarse["A"][-1].toarray()), dtype=wp.float64, device=device)
         self.omega = omega
         self.sweeps = sweeps
         for k, lv in enumerate(self.levels):
@@ -336,6 +347,25 @@ class DeviceAMG:
             if k > 0:
                 lv["A"].inv_diagonal(lv["dinv"])
         self.grid_complexity = sum(lv["n"] for lv in self.levels) / self.levels[0]["n"]
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The hierarchy as flat arrays (a checkpoint's entries ppe_*); DeviceAMG.from_arrays reads them back."""
+        out = {"ppe_n": np.asarray(self.coarse["n"], dtype=np.int64)}
+        for kind in ("A", "P"):
+            for k, M in enumerate(self.coarse[kind]):
+                out.update({f"ppe_{kind}{k}_indptr": M.indptr, f"ppe_{kind}{k}_indices": M.indices,
+                            f"ppe_{kind}{k}_data": M.data, f"ppe_{kind}{k}_shape": np.asarray(M.shape, dtype=np.int64)})
+        return out
+
+    @staticmethod
+    def coarse_from_arrays(data) -> dict:
+        n = np.asarray(data["ppe_n"])
+
+        def matrix(kind, k):
+            return sp.csr_matrix((data[f"ppe_{kind}{k}_data"], data[f"ppe_{kind}{k}_indices"], data[f"ppe_{kind}{k}_indptr"]),
+                                 shape=tuple(int(v) for v in data[f"ppe_{kind}{k}_shape"]))
+
+        return {"n": n, "A": [matrix("A", k) for k in range(max(1, len(n) - 1))], "P": [matrix("P", k) for k in range(len(n) - 1)]}
 
     def fine_diagonal(self) -> None:
         """Refresh level 0's smoother after the caller changed the fine matrix's values."""
@@ -397,6 +427,24 @@ class DevicePressureSolver:
         self.amg = None
         self.fresh = None
         self.graph = None
+
+    def checkpoint_state(self) -> dict[str, np.ndarray]:
+        """What a resumed run needs to solve as this one goes on: the warm start, the hierarchy and the rebuild rule's
+        counters (a checkpoint keeps them, so it costs no rebuild and the resumed run repeats this one's steps)."""
+        out = {"p_host": self.p.numpy(), "ppe_counters": np.array([self.steps_since_build, -1 if self.fresh is None else
+                                                                   self.fresh, self.last], dtype=np.int64)}
+        return {**out, **self.amg.arrays()} if self.amg is not None else out
+
+    def at_checkpoint(self) -> None:
+        """Nothing: the checkpoint carries the hierarchy (checkpoint_state)."""
+
+    def restore_state(self, data) -> None:
+        self.set_warm_start(np.array(data["p_host"], dtype=np.float64))
+        self.reset()
+        if "ppe_counters" in data and "ppe_n" in data:
+            self.steps_since_build, fresh, self.last = (int(v) for v in data["ppe_counters"])
+            self.fresh = None if fresh < 0 else fresh
+            self.amg = DeviceAMG(None, self.device, self.fine, coarse=DeviceAMG.coarse_from_arrays(data))
 
     def warm_start(self) -> np.ndarray:
         return self.p.numpy()
@@ -499,16 +547,10 @@ class DevicePressureSolver:
                    theta.ptr, p_out.ptr)  # everything the graph bakes in (the ELL width and hierarchy reset it)
             if self.graph is None or key != self.graph_key:
                 self.graph = None
-                gc.collect()  # no array may be freed while a conditional body is being captured (warp issues 1641, 1714)
-                gc.disable()
                 try:
-                    with wp.ScopedCapture(device=self.device) as capture:
-                        self._whole_solve(system, theta, p_out)
-                    self.graph, self.graph_key = capture.graph, key
+                    self.graph, self.graph_key = capture(lambda: self._whole_solve(system, theta, p_out), self.device), key
                 except Exception as err:  # a driver without conditional graph nodes, say: same solve, eagerly
                     self._drop_graph("capture", err)
-                finally:
-                    gc.enable()
             if self.graph is not None:
                 try:
                     wp.capture_launch(self.graph)
@@ -533,7 +575,7 @@ class DevicePressureSolver:
         """Solve the assembled system where it lies; the fluid pressure (float32) into p_out."""
         t0 = time.perf_counter()
         self._fit_fine(system)
-        rebuilt = needs_rebuild(self.amg is not None, self.steps_since_build, self.fresh, self.last)
+        rebuilt = needs_rebuild(self.amg is not None, self.steps_since_build, self.fresh, self.last, every=None)
         if rebuilt:
             self._build(system)
         t1 = time.perf_counter()

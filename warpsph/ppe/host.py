@@ -72,6 +72,18 @@ class HostPressureSolver:
     def warm_start(self) -> np.ndarray:
         return self.p
 
+    def checkpoint_state(self) -> dict[str, np.ndarray]:
+        """What a resumed run needs: the warm start (the hierarchy is rebuilt at each checkpoint: at_checkpoint)."""
+        return {"p_host": self.p}
+
+    def at_checkpoint(self) -> None:
+        """Start a fresh hierarchy, as a run resumed from this checkpoint will (the same steps follow)."""
+        self.reset()
+
+    def restore_state(self, data) -> None:
+        self.set_warm_start(data["p_host"])
+        self.reset()
+
     def set_warm_start(self, p: np.ndarray) -> None:
         self.p = np.array(p, dtype=np.float64)
 

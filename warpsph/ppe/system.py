@@ -49,9 +49,10 @@ REBUILD_SLACK = 5
 REBUILD_EVERY = 100
 
 
-def needs_rebuild(have: bool, steps_since_build: int, fresh: int | None, last: int) -> bool:
-    """Whether a reused hierarchy should be rebuilt before this step's solve."""
-    if not have or steps_since_build >= REBUILD_EVERY:
+def needs_rebuild(have: bool, steps_since_build: int, fresh: int | None, last: int, every: int | None = REBUILD_EVERY) -> bool:
+    """Whether a reused hierarchy should be rebuilt before this step's solve; ``every``: also every that many steps (the
+    host's rule; the device's is None: its rebuild costs hundreds of its solves, the iterations' growth alone decides)."""
+    if not have or (every is not None and steps_since_build >= every):
         return True
     if fresh is None:
         return False

@@ -45,7 +45,7 @@ def correct_velocity_kernel(free_surface: bool):
         x: wp.array(dtype=wp.vec2),
         v_star: wp.array(dtype=wp.vec2),
         v_old: wp.array(dtype=wp.vec2),
-        keep: float,
+        keep_arr: wp.array(dtype=float),
         p: wp.array(dtype=float),
         theta: wp.array(dtype=float),
         rho: wp.array(dtype=float),
@@ -64,6 +64,7 @@ def correct_velocity_kernel(free_surface: bool):
         xi = x[i]
         ui = v_star[i]
         rho_i = rho[i]
+        keep = keep_arr[0]
         g = wp.vec2(0.0, 0.0)
         m = wp.mat22(0.0, 0.0, 0.0, 0.0)
         for k in range(start[i], start[i + 1]):

@@ -62,12 +62,13 @@ def shift_kernel(free_surface: bool):
         start: wp.array(dtype=wp.int32),
         nbr: wp.array(dtype=wp.int32),
         prm: SphParams,
-        coef_alpha: float,
+        scale: wp.array(dtype=float),
         dr: wp.array(dtype=wp.vec2),
         dv: wp.array(dtype=wp.vec2),
     ):
-        """dr_i = C alpha R_i (coef_alpha = C U_max dt) and the velocity's Taylor correction dv_i = (grad u)_i dr_i."""
+        """dr_i = C alpha R_i (scale[0] = C U_max dt) and the velocity's Taylor correction dv_i = (grad u)_i dr_i."""
         i = wp.tid()
+        coef_alpha = scale[0]
         xi = x[i]
         rsum = float(0.0)
         cnt = int(0)
@@ -123,12 +124,17 @@ class Shifting:
         self.device = device
         self.dr = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
         self.dv = wp.zeros(fluid_count, dtype=wp.vec2, device=device)
+        self.scale = wp.zeros(1, dtype=float, device=device)  # C U_max dt, set before the step (read by the kernel)
 
-    def apply(self, state, theta, surface, inward, nl, prm, u_max: float, dt: float) -> None:
+    def set_step(self, u_max: float, dt: float) -> None:
+        """This step's C U_max dt (Xu et al. 2009's alpha), before the stage runs (it may be replayed from a graph)."""
+        self.scale.fill_(self.coefficient * u_max * dt)
+
+    def apply(self, state, theta, surface, inward, nl, prm) -> None:
         """Shift the fluid particles of state (positions and velocities) in place; surface and inward: the free surface's
         flags and normals (read only with a free surface)."""
         s = state
         wp.launch(self.kernel, dim=self.fluid_count, inputs=[s.x, s.v, theta, s.tag, surface, inward, nl.start, nl.nbr, prm,
-                                                             self.coefficient * u_max * dt],
+                                                             self.scale],
                   outputs=[self.dr, self.dv], device=self.device)
         wp.launch(apply_shift, dim=self.fluid_count, inputs=[self.dr, self.dv, prm], outputs=[s.x, s.v], device=self.device)
