@@ -61,6 +61,16 @@ def reduce_speed_and_check(
         where[0] = i
 
 
+@wp.kernel
+def pack_check(stats: wp.array(dtype=float), flagwhere: wp.array(dtype=wp.int32), out: wp.array(dtype=wp.float64)):
+    """The reduction's four statistics and the flag and index in one array (exact: float32 and int32 fit float64), so
+    that the host reads it in one copy."""
+    for k in range(4):
+        out[k] = wp.float64(stats[k])
+    out[4] = wp.float64(flagwhere[0])
+    out[5] = wp.float64(flagwhere[1])
+
+
 @dataclass
 class StepState:
     """One step's reduction (StepCheck.read): the fastest fluid speed [m/s], the smallest number density over the
@@ -77,7 +87,7 @@ class StepState:
 
 
 class StepCheck:
-    """The per-step reduction: one launch, two small host read-backs."""
+    """The per-step reduction: two launches and one small host read-back."""
 
     def __init__(self, fluid_count: int, device):
         self.fluid_count = fluid_count
@@ -86,15 +96,16 @@ class StepCheck:
         self.flagwhere = wp.zeros(2, dtype=wp.int32, device=device)  # the flag, and the index of a bad particle
         self.flag = self.flagwhere[0:1]
         self.where = self.flagwhere[1:2]
+        self.packed = wp.zeros(6, dtype=wp.float64, device=device)
 
     def read(self, state, prm: SphParams, theta, r2_closest, surface, near) -> StepState:
         wp.launch(reset_stats, dim=1, inputs=[], outputs=[self.stats, self.flag], device=self.device)
         wp.launch(reduce_speed_and_check, dim=self.fluid_count, inputs=[state.x, state.v, state.p, theta, r2_closest, surface, near, prm],
                   outputs=[self.stats, self.flag, self.where], device=self.device)
-        st = self.stats.numpy()
-        fw = self.flagwhere.numpy()
+        wp.launch(pack_check, dim=1, inputs=[self.stats, self.flagwhere], outputs=[self.packed], device=self.device)
+        st = self.packed.numpy()
         return StepState(math.sqrt(max(float(st[0]), 0.0)), float(st[1]) * prm.wall_volume, math.sqrt(float(st[2])) / prm.dx,
-                         int(fw[0]), int(fw[1]), float(st[3]) / self.fluid_count)
+                         int(st[4]), int(st[5]), float(st[3]) / self.fluid_count)
 
 
 def effective_nu_max(rho0: list[float], mu: list[float]) -> float:
