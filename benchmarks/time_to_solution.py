@@ -34,7 +34,6 @@ PARTS = [
     ("graph_capture", "warp/_src/context.py", "capture_end"),
     ("choose_dt_and_checks", "sph/timestep.py", "read"),
     ("health_after_step", "health.py", "after_step"),
-    ("outputs", "output/folder.py", "output"),
     ("metrics", "metrics.py", "evaluate"),
 ]
 
