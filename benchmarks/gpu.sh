@@ -52,7 +52,7 @@ for part in "$@"; do
       wait
       echo "sweeps: $(( $(date +%s) - t0 )) s side by side"
       for name in $SWEEPS; do
-        cp "$WORK/sweep_$name/sweep.csv" "$OUT/sweep_$name.csv" && echo "== $name" && cut -d, -f1-12 "$OUT/sweep_$name.csv"
+        cp "$WORK/sweep_$name/sweep.csv" "$OUT/sweep_$name.csv" && echo "== $name" && cat "$OUT/sweep_$name.csv"
       done
       ;;
     bench)
