@@ -55,6 +55,19 @@ def test_a_sweep_that_loses_points_says_so(tmp_path):
     assert sorted(rows.values()) == ["failed", "ok"]
 
 
+def test_sweep_on_a_dask_scheduler(tmp_path):
+    """--scheduler ADDRESS runs the points on that Dask cluster (here a LocalCluster of one worker started by the test)."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        out = tmp_path / "sw"
+        r = subprocess.run([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid",
+                            "dx=1/20", "--set", "t_end=0.02", "--scheduler", cluster.scheduler_address],
+                           capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert r.returncode == 0, r.stderr
+    assert "1 points on <Client" in r.stderr
+    assert [row["status"] for row in csv.DictReader(open(out / "sweep.csv"))] == ["ok"]
+
+
 def test_point_folder_names_the_device():
     from warpsph.sweep import point_folder
 

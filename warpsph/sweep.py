@@ -208,7 +208,9 @@ def _final_info(run_dir: Path) -> dict:
 
 
 # a GPU runs several points at once while they are small: a small 2D point is bound by its host's launches and reads,
-# not by the card, so points share a card up to SHARE_PARTICLES particles in all (and one host core each)
+# not by the card, so points share a card up to SHARE_PARTICLES particles in all (and one host core each). The card runs
+# one process's kernels at a time, so what is gained is the interleaving of their host work: eight TC1 points at 1/40
+# at once gave 1.8x the points per hour of one at a time on an H100 (benchmarks/RESULTS.md)
 SHARE_PARTICLES = 400_000
 
 

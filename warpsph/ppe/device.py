@@ -2,7 +2,9 @@
 
 The hierarchy (Ruge-Stuben prolongators P_k, R_k = P_k^T and Galerkin operators A_k) is built by
 pyamg on the host from one step's matrix and uploaded once; later steps keep P, R and the coarse
-operators and only swap in the new fine matrix (the same reuse rule as host.py: system.needs_rebuild). The V-cycle runs on the device: damped-Jacobi smoothing (parallel, unlike
+operators and only swap in the new fine matrix, until the iterations grow (system.needs_rebuild without host.py's
+every-100-steps rule: a rebuild costs hundreds of device solves); a checkpoint carries the hierarchy
+(checkpoint_state). The V-cycle runs on the device: damped-Jacobi smoothing (parallel, unlike
 Gauss-Seidel), restriction and prolongation as sparse products, and the coarsest level by a dense
 pseudo-inverse (the Neumann null space lives there).
 
@@ -349,7 +351,7 @@ class DeviceAMG:
         self.grid_complexity = sum(lv["n"] for lv in self.levels) / self.levels[0]["n"]
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The hierarchy as flat arrays (a checkpoint's entries ppe_*); DeviceAMG.from_arrays reads them back."""
+        """The hierarchy as flat arrays (a checkpoint's entries ppe_*); coarse_from_arrays reads them back."""
         out = {"ppe_n": np.asarray(self.coarse["n"], dtype=np.int64)}
         for kind in ("A", "P"):
             for k, M in enumerate(self.coarse[kind]):
