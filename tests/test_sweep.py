@@ -192,3 +192,26 @@ def test_cuda_points_spread_over_the_gpus(monkeypatch):
     assert point_device("cuda:1", 2) == "cuda:1" and point_device("cpu", 5) == "cpu"
     monkeypatch.setattr(wp, "get_cuda_device_count", lambda: 1)
     assert point_device("cuda", 3) == "cuda"
+
+
+def test_ctrl_c_stops_a_sweep(tmp_path):
+    """Ctrl-C (SIGINT to the sweep) stops the running point as a run stops after Ctrl-C (its checkpoint kept, run.log
+    says where) and starts no other point; the sweep exits 130. The points run in their own sessions, so a terminal's
+    Ctrl-C reaches each of them once, through the sweep."""
+    import signal
+    import time
+
+    out = tmp_path / "sw"
+    sweep = subprocess.Popen([sys.executable, "-m", "warpsph", "sweep", "cases/couette.toml", "--out", str(out), "--grid",
+                              "dx=0.0125,0.0126,0.0127", "--set", "t_end=5.0", "--set", "output.every=0.05", "--workers", "1"],
+                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(out.glob("*/checkpoints/ckpt_*.npz")):
+        time.sleep(0.1)
+    assert list(out.glob("*/checkpoints/ckpt_*.npz")), "the first point wrote no checkpoint"
+    sweep.send_signal(signal.SIGINT)
+    _, err = sweep.communicate(timeout=120)
+    assert sweep.returncode == 130, err
+    started = [d for d in out.iterdir() if d.is_dir()]
+    assert len(started) == 1, started
+    assert "interrupted at t = " in (started[0] / "run.log").read_text()

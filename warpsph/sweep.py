@@ -23,8 +23,10 @@ import logging
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -118,16 +120,39 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
         args.append("--resume")
     elif outp.is_dir() and any(outp.iterdir()):
         args.append("--overwrite")
-    # the point stops (checkpoints kept) when its worker dies, e.g. when the sweep is killed (cli._exit_with_parent)
+    # the point stops (checkpoints kept) when the process that started it dies, e.g. when the sweep is killed
+    # (cli._exit_with_parent), and after the sweep's Ctrl-C (stop_points); its own session keeps a terminal's Ctrl-C
+    # from reaching it twice
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", **{EXIT_WITH_PARENT: "1"})
     t0 = time.perf_counter()
-    r = subprocess.run(args, capture_output=True, text=True, env=env)
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
+    with _RUNNING_LOCK:
+        _RUNNING.add(proc)
+    try:
+        _, stderr = proc.communicate()
+    finally:
+        with _RUNNING_LOCK:
+            _RUNNING.discard(proc)
     wall = time.perf_counter() - t0
-    rec = {"params": params, "out": str(outp), "device": device, "returncode": r.returncode, "wall_s": wall}
-    if r.returncode != 0:
-        lines = [ln for ln in r.stderr.strip().splitlines() if "warning" not in ln.lower()]
-        rec["error"] = lines[-1] if lines else f"exit {r.returncode}"
+    rec = {"params": params, "out": str(outp), "device": device, "returncode": proc.returncode, "wall_s": wall}
+    if proc.returncode != 0:
+        lines = [ln for ln in stderr.strip().splitlines() if "warning" not in ln.lower()]
+        rec["error"] = lines[-1] if lines else f"exit {proc.returncode}"
     return rec
+
+
+_RUNNING: set = set()  # the points' processes this process started that still run
+_RUNNING_LOCK = threading.Lock()
+
+
+def stop_points() -> None:
+    """After the sweep's Ctrl-C: each running point stops as a run does after Ctrl-C (its checkpoints kept: the next
+    sweep resumes it)."""
+    with _RUNNING_LOCK:
+        procs = list(_RUNNING)
+    for proc in procs:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
 
 
 def _toml(v) -> str:
@@ -288,15 +313,24 @@ def _run_points(case: str, todo: list[tuple[dict, Path]], device: str, scheduler
         n = min(len(todo), local_workers(case, [p for p, _ in todo], device, workers)) or 1
         log.info("sweep: %d points, %d at a time on %s", len(todo), n, device)
         pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="warpsph-point")  # each point is its own process
-        submit, done = (lambda i, p, d: pool.submit(run_point, case, p, str(d), point_device(device, i))), pool.shutdown
+        submit = lambda i, p, d: pool.submit(run_point, case, p, str(d), point_device(device, i))  # noqa: E731
+        done = pool.shutdown
     futs = [submit(i, p, d) for i, (p, d) in enumerate(todo)]
     records = []
-    for (p, d), fut in zip(todo, futs):
-        try:
-            records.append(fut.result())
-        except Exception as e:  # a worker died: record it, go on
-            records.append({"params": p, "out": str(d), "device": device, "returncode": -1, "wall_s": float("nan"), "error": str(e)})
-    done()
+    try:
+        for (p, d), fut in zip(todo, futs):
+            try:
+                records.append(fut.result())
+            except Exception as e:  # a worker died: record it, go on
+                records.append({"params": p, "out": str(d), "device": device, "returncode": -1, "wall_s": float("nan"),
+                                "error": str(e)})
+    except KeyboardInterrupt:  # no point starts after Ctrl-C, and the running ones stop
+        for fut in futs:
+            fut.cancel()
+        stop_points()
+        raise
+    finally:
+        done()
     return records
 
 
