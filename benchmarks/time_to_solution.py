@@ -31,7 +31,7 @@ PARTS = [
     ("ppe_solve_host", "ppe/host.py", "solve"),
     ("ppe_rebuild_host", "ppe/host.py", "_build"),
     ("time_loop", "simulation.py", "run"),
-    ("graph_capture", "warp/_src/context.py", "capture_end"),
+    ("graph_capture", "warpsph/replay.py", "capture"),
     ("choose_dt_and_checks", "sph/timestep.py", "read"),
     ("health_after_step", "health.py", "after_step"),
     ("metrics", "metrics.py", "evaluate"),
