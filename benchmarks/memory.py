@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gc
 import math
 import resource
 import time
@@ -66,6 +67,7 @@ def main() -> None:
         print(f"N = {N:>10,}: device {high / 2**30:7.2f} GiB = {high / N:7.0f} B/particle; host peak {rss / 2**30:6.1f} GiB; "
               f"set-up {build:.1f} s, 3 steps {took:.1f} s", flush=True)
         del sim
+        gc.collect()  # the simulation's arrays freed before the next size (bound methods make reference cycles)
     if rows and dev.is_cuda:
         per = rows[-1]["bytes_per_particle"]
         print(f"card: {dev.total_memory / 2**30:.1f} GiB: at {per:.0f} B/particle about {0.9 * dev.total_memory / per / 1e6:.0f}M "

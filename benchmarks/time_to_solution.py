@@ -46,7 +46,7 @@ def _cum(stats: pstats.Stats, frag: str, name: str) -> tuple[float, int]:
     return t, n
 
 
-def _calls(stats: pstats.Stats, name: str, frag: str = "warp") -> int:
+def _calls(stats: pstats.Stats, name: str, frag: str = "/warp/") -> int:
     return sum(nc for (file, _l, func), (_cc, nc, *_r) in stats.stats.items() if func == name and frag in file)
 
 

@@ -22,6 +22,7 @@ import itertools
 import logging
 import math
 import os
+import queue
 import re
 import signal
 import subprocess
@@ -125,8 +126,12 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
     # from reaching it twice
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", **{EXIT_WITH_PARENT: "1"})
     t0 = time.perf_counter()
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
-    with _RUNNING_LOCK:
+    with _RUNNING_LOCK:  # started and registered under the lock, so that stop_points sees every point that started
+        if _STOPPING.is_set():
+            return {"params": params, "out": str(outp), "device": device, "returncode": 130, "wall_s": 0.0,
+                    "error": "not started: the sweep was interrupted"}
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                                start_new_session=True)
         _RUNNING.add(proc)
     try:
         _, stderr = proc.communicate()
@@ -143,12 +148,14 @@ def run_point(case: str, params: dict, out: str, device: str) -> dict:
 
 _RUNNING: set = set()  # the points' processes this process started that still run
 _RUNNING_LOCK = threading.Lock()
+_STOPPING = threading.Event()  # set by stop_points: no point starts after it
 
 
 def stop_points() -> None:
-    """After the sweep's Ctrl-C: each running point stops as a run does after Ctrl-C (its checkpoints kept: the next
-    sweep resumes it)."""
+    """After the sweep's Ctrl-C: no point starts any more, and each running point stops as a run does after Ctrl-C (its
+    checkpoints kept: the next sweep resumes it)."""
     with _RUNNING_LOCK:
+        _STOPPING.set()
         procs = list(_RUNNING)
     for proc in procs:
         if proc.poll() is None:
@@ -313,11 +320,15 @@ def _run_points(case: str, todo: list[tuple[dict, Path]], device: str, scheduler
         n = min(len(todo), local_workers(case, [p for p, _ in todo], device, workers)) or 1
         log.info("sweep: %d points, %d at a time on %s", len(todo), n, device)
         pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="warpsph-point")  # each point is its own process
-        submit = lambda i, p, d: pool.submit(run_point, case, p, str(d), point_device(device, i))  # noqa: E731
+        slots = queue.Queue()  # the devices' free places: a point takes one (so "cuda" fills every GPU evenly)
+        for i in range(n):
+            slots.put(point_device(device, i))
+        submit = lambda i, p, d: pool.submit(_run_in_slot, slots, case, p, str(d))  # noqa: E731
         done = pool.shutdown
-    futs = [submit(i, p, d) for i, (p, d) in enumerate(todo)]
-    records = []
+    _STOPPING.clear()
+    futs, records = [], []
     try:
+        futs += [submit(i, p, d) for i, (p, d) in enumerate(todo)]
         for (p, d), fut in zip(todo, futs):
             try:
                 records.append(fut.result())
@@ -332,6 +343,15 @@ def _run_points(case: str, todo: list[tuple[dict, Path]], device: str, scheduler
     finally:
         done()
     return records
+
+
+def _run_in_slot(slots: queue.Queue, case: str, params: dict, out: str) -> dict:
+    """run_point on a device place taken from slots (and given back after)."""
+    device = slots.get()
+    try:
+        return run_point(case, params, out, device)
+    finally:
+        slots.put(device)
 
 
 def _row(rec: dict) -> dict:

@@ -330,7 +330,7 @@ class RunWriter:
                               "give a later t_end")
         try:
             sim.restore_checkpoint(data)
-        except ValueError as err:
+        except (ValueError, KeyError) as err:
             raise OutputError(f"--resume: {path.name}: {err}") from None
         n_rows, n_frames = int(data["n_rows"]), int(data["n_frames"])
         if (self.out / "metrics.csv").exists():

@@ -339,7 +339,9 @@ class DeviceAMG:
                 entry["P"] = DeviceMatrix.from_scipy(coarse["P"][k], device)
                 entry["R"] = DeviceMatrix.from_scipy(coarse["P"][k].T.tocsr(), device)
             self.levels.append(entry)
-        self.coarse_pinv = wp.array(np.linalg.pinv(coarse["A"][-1].toarray()), dtype=wp.float64, device=device)
+        if "pinv" not in coarse:  # computed once and kept, so a resume does not depend on LAPACK's threads
+            coarse["pinv"] = np.linalg.pinv(coarse["A"][-1].toarray())
+        self.coarse_pinv = wp.array(coarse["pinv"], dtype=wp.float64, device=device)
         self.omega = omega
         self.sweeps = sweeps
         for k, lv in enumerate(self.levels):
@@ -352,7 +354,7 @@ class DeviceAMG:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The hierarchy as flat arrays (a checkpoint's entries ppe_*); coarse_from_arrays reads them back."""
-        out = {"ppe_n": np.asarray(self.coarse["n"], dtype=np.int64)}
+        out = {"ppe_n": np.asarray(self.coarse["n"], dtype=np.int64), "ppe_pinv": self.coarse["pinv"]}
         for kind in ("A", "P"):
             for k, M in enumerate(self.coarse[kind]):
                 out.update({f"ppe_{kind}{k}_indptr": M.indptr, f"ppe_{kind}{k}_indices": M.indices,
@@ -367,7 +369,8 @@ class DeviceAMG:
             return sp.csr_matrix((data[f"ppe_{kind}{k}_data"], data[f"ppe_{kind}{k}_indices"], data[f"ppe_{kind}{k}_indptr"]),
                                  shape=tuple(int(v) for v in data[f"ppe_{kind}{k}_shape"]))
 
-        return {"n": n, "A": [matrix("A", k) for k in range(max(1, len(n) - 1))], "P": [matrix("P", k) for k in range(len(n) - 1)]}
+        return {"n": n, "A": [matrix("A", k) for k in range(max(1, len(n) - 1))], "P": [matrix("P", k) for k in range(len(n) - 1)],
+                "pinv": np.asarray(data["ppe_pinv"])}
 
     def fine_diagonal(self) -> None:
         """Refresh level 0's smoother after the caller changed the fine matrix's values."""
